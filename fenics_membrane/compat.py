@@ -1,0 +1,56 @@
+"""The differences between the dolfinx releases we support, and nothing else.
+
+Debian 12 ships dolfinx 0.5.2 (ufl 2022.2), Debian 13 ships dolfinx 0.9.0 (ufl 2024.2).
+"""
+
+import logging
+
+import dolfinx
+import dolfinx.fem.petsc  # noqa: F401  (not imported by dolfinx.fem on every release)
+from dolfinx import fem
+
+DOLFINX_VERSION = tuple(int(p) for p in dolfinx.__version__.split(".")[:2])
+OLD = DOLFINX_VERSION < (0, 7)
+
+if OLD:
+    # ffcx 0.5 compiles with cffi's verbose=True, which sets the root logger to INFO:
+    # every form compilation prints the C compiler's command lines. Drop those.
+    logging.getLogger().addFilter(lambda record: record.levelno >= logging.WARNING)
+
+
+def mixed_space(msh, degree, n):
+    """The space of n P_degree Lagrange fields, as one mixed space."""
+    if OLD:
+        import ufl
+        el = ufl.FiniteElement("Lagrange", msh.ufl_cell(), degree)
+        return fem.FunctionSpace(msh, ufl.MixedElement([el] * n))
+    import basix.ufl
+    el = basix.ufl.element("Lagrange", msh.basix_cell(), degree)
+    return fem.functionspace(msh, basix.ufl.mixed_element([el] * n))
+
+
+def form(a, jit=None):
+    """Compile a UFL form; jit holds the JIT options (cache dir, C flags)."""
+    if jit is None:
+        return fem.form(a)
+    key = "jit_params" if OLD else "jit_options"
+    return fem.form(a, **{key: jit})
+
+
+def petsc_vec(u):
+    """The PETSc vector that wraps a Function's values (owned and ghosts)."""
+    return u.vector if OLD else u.x.petsc_vec
+
+
+def scatter_forward(u):
+    """Update the ghost values of a Function from their owners."""
+    u.x.scatter_forward()
+
+
+def has_vtx():
+    """VTXWriter needs ADIOS2, which Debian 12's dolfinx 0.5.2 lacks."""
+    try:
+        from dolfinx.io import VTXWriter  # noqa: F401
+    except ImportError:
+        return False
+    return True

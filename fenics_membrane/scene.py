@@ -1,0 +1,73 @@
+"""A scene: the physical parameters of one equilibrium problem and its discretisation."""
+
+import math
+from dataclasses import asdict, dataclass, fields, replace
+
+FOUR_PI = 4 * math.pi
+
+
+class InputError(ValueError):
+    """Bad input, reported to the user as one line (exit status 2)."""
+
+
+@dataclass(frozen=True)
+class Scene:
+    """What to solve.
+
+    reduced_volume: Vhat = 3 V / (4 pi R^3) with R = sqrt(A / (4 pi)); 1 is the sphere.
+    w: angular velocity of the rigid rotation about the symmetry axis.
+    rho: surface density. c_kappa: bending rigidity (0 is the pure fluid).
+    area: the membrane's area A (the paper uses 4 pi).
+    cells, degree: the 1D mesh in scaled arc length and the Lagrange degree of
+    psi, kappa and r. P2 on 256 cells gives p0 to about 1e-8 on moderate shapes.
+    """
+
+    reduced_volume: float = 0.75
+    w: float = 0.0
+    rho: float = 1.0
+    c_kappa: float = 1.0
+    area: float = FOUR_PI
+    cells: int = 256
+    degree: int = 2
+
+    def __post_init__(self):
+        def finite(name):
+            v = getattr(self, name)
+            if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
+                raise InputError(f"{name.replace('_', '-')} must be a finite number, got {v!r}")
+
+        for name in ("reduced_volume", "w", "rho", "c_kappa", "area"):
+            finite(name)
+        if not 0 < self.reduced_volume <= 1:
+            raise InputError(f"reduced-volume must lie in (0, 1], got {self.reduced_volume!r}")
+        if self.area <= 0:
+            raise InputError(f"area must be positive, got {self.area!r}")
+        if self.rho <= 0:
+            raise InputError(f"rho must be positive, got {self.rho!r}")
+        if self.c_kappa < 0:
+            raise InputError(f"c-kappa must be non-negative, got {self.c_kappa!r}")
+        for name in ("cells", "degree"):
+            v = getattr(self, name)
+            if isinstance(v, bool) or not isinstance(v, int) or v < 1:
+                raise InputError(f"{name} must be an integer >= 1, got {v!r}")
+
+    @property
+    def radius(self):
+        """R = sqrt(A / (4 pi)), the radius of the sphere of the same area."""
+        return math.sqrt(self.area / FOUR_PI)
+
+    @property
+    def volume(self):
+        """The volume V prescribed by the reduced volume."""
+        return self.reduced_volume * FOUR_PI / 3 * self.radius**3
+
+    def with_(self, **changes):
+        """A copy with some parameters changed (validated again)."""
+        return replace(self, **changes)
+
+    def as_dict(self):
+        return asdict(self)
+
+    @classmethod
+    def parameter_names(cls):
+        return [f.name for f in fields(cls)]

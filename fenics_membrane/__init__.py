@@ -1,0 +1,13 @@
+"""fenics-membrane: equilibrium shapes of inextensible fluid membranes with FEniCSx.
+
+Axisymmetric shape equation of Olshanskii et al. (surface Navier-Stokes with
+Helfrich bending; at equilibrium a rigid rotation w about the axis), split
+into mixed (psi, kappa, r) weak forms with the reals L, p0, p_ext, solved
+by PETSc SNES.
+"""
+
+from .api import Branch, Result, branch, load_start, save_json, solve  # noqa: F401
+from .scene import InputError, Scene  # noqa: F401
+from .solver import ShapeSolver  # noqa: F401
+
+__version__ = "0.1.0"

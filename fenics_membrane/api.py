@@ -1,0 +1,198 @@
+"""The Python API: solve one scene, or follow a branch by natural-parameter continuation.
+
+    from fenics_membrane import Scene, solve, branch
+    res = solve(Scene(reduced_volume=0.75), guess="oblate")
+    print(res.p0, res.p_ext, res.converged)
+    br = branch(Scene(reduced_volume=0.95), "reduced_volume", 0.95, 0.51, 0.04, guess="oblate")
+"""
+
+import json
+import math
+from dataclasses import asdict, dataclass, field
+
+import numpy as np
+from mpi4py import MPI
+
+from . import guesses
+from .scene import InputError, Scene
+from .solver import ShapeSolver
+
+PARAMETERS = {"reduced-volume": "reduced_volume", "reduced_volume": "reduced_volume"}
+
+
+@dataclass
+class Result:
+    """One solve: the multipliers, the shape's measures and the solver's diagnostics."""
+
+    converged: bool
+    reason: str
+    newton_iterations: int
+    p0: float
+    p_ext: float
+    length: float
+    reduced_volume: float
+    area: float
+    volume: float
+    w: float
+    rho: float
+    c_kappa: float
+    bending_energy: float
+    moment_of_inertia: float
+    closure_residual: float
+    cells: int
+    degree: int
+    ranks: int
+    solve_seconds: float
+    terms: list = field(default_factory=list)
+    profile: dict = field(default_factory=dict)
+
+    def summary(self):
+        state = "converged" if self.converged else "NOT CONVERGED"
+        return (f"{state} ({self.reason}, {self.newton_iterations} its): Vhat={self.reduced_volume:.6g} "
+                f"w={self.w:g} p0={self.p0:.10g} p_ext={self.p_ext:.10g} L={self.length:.10g} "
+                f"H={self.bending_energy:.8g} r(L)={self.closure_residual:.1e} "
+                f"[P{self.degree}, {self.cells} cells, {self.ranks} rank(s), {self.solve_seconds:.3f} s]")
+
+    def as_dict(self):
+        return asdict(self)
+
+    def guess(self):
+        """This solution as an initial guess for another mesh, degree or parameter."""
+        return guesses.from_profile(self.profile, self.length, self.p0, self.p_ext)
+
+    @classmethod
+    def from_dict(cls, d):
+        return cls(**{k: d[k] for k in cls.__dataclass_fields__ if k in d})
+
+
+@dataclass
+class Branch:
+    """A branch: its points in parameter order and whether it reached its target."""
+
+    parameter: str
+    completed: bool
+    points: list
+
+    def as_dict(self):
+        return {"parameter": self.parameter, "completed": self.completed,
+                "points": [p.as_dict() for p in self.points]}
+
+    def values(self, key):
+        return np.array([getattr(p, key) for p in self.points])
+
+
+def result_of(solver: ShapeSolver, converged, reason, its, seconds):
+    """Collect a Result from the solver's current state."""
+    s = solver.scene
+    area, volume = solver.area_volume()
+    prof = solver.profile()
+    reals = solver.reals
+    return Result(
+        converged=bool(converged), reason=reason, newton_iterations=int(its),
+        p0=reals["p0"], p_ext=reals["p_ext"], length=reals["L"],
+        reduced_volume=3 * volume / (4 * math.pi * (area / (4 * math.pi)) ** 1.5),
+        area=area, volume=volume, w=s.w, rho=s.rho, c_kappa=s.c_kappa,
+        bending_energy=solver.bending_energy(), moment_of_inertia=solver.moment_of_inertia(),
+        closure_residual=solver.closure_residual(),
+        cells=s.cells, degree=s.degree, ranks=solver.comm.size, solve_seconds=seconds,
+        terms=list(solver.terms),
+        profile={k: prof[k].tolist() for k in ("s", "r", "z", "psi", "kappa")})
+
+
+def initial_guess(scene, guess="oblate", amplitude=0.1):
+    """A guess dict: the name of a geometric guess, a Result, or a guess dict itself."""
+    if isinstance(guess, Result):
+        return guess.guess()
+    if isinstance(guess, dict):
+        return guess
+    return guesses.make(guess, scene, amplitude)
+
+
+def solve(scene: Scene, guess="oblate", amplitude=0.1, comm=MPI.COMM_WORLD, solver=None):
+    """Solve one scene from a guess ('oblate', 'prolate', 'sphere-s2', a Result or a dict)."""
+    solver = solver or ShapeSolver(scene, comm)
+    solver.set_parameters(scene)
+    solver.set_guess(initial_guess(scene, guess, amplitude))
+    return result_of(solver, *solver.solve())
+
+
+def branch(scene: Scene, parameter, start, stop, step, guess="oblate", amplitude=0.1,
+           comm=MPI.COMM_WORLD, min_step=None, values=None, progress=None):
+    """Natural-parameter continuation of `parameter` from start to stop.
+
+    Every point start + i * step (and stop itself) is solved from the previous
+    solution; a failed step is halved until it falls below min_step (default
+    step / 64), then the branch stops with completed = False. `values` replaces
+    the uniform grid by a given list. progress(i, n, result) is called per point.
+    """
+    name = PARAMETERS.get(parameter, parameter)
+    if name not in ("reduced_volume",):
+        raise InputError(f"unknown continuation parameter {parameter!r}")
+    if values is None:
+        if not (step > 0 and math.isfinite(step)):
+            raise InputError(f"step must be a positive number, got {step!r}")
+        n = int(math.floor(abs(stop - start) / step + 1e-9))
+        sign = 1.0 if stop >= start else -1.0
+        values = [start + sign * i * step for i in range(n + 1)]
+        if abs(values[-1] - stop) > 1e-12 * max(1.0, abs(stop)):
+            values.append(stop)
+        values[-1] = stop
+    min_step = min_step if min_step is not None else (step or abs(values[-1] - values[0])) / 64
+
+    first = scene.with_(**{name: values[0]})
+    solver = ShapeSolver(first, comm)
+    points = []
+    res = solve(first, guess, amplitude, comm, solver)
+    if progress:
+        progress(0, len(values), res)
+    if not res.converged:
+        return Branch(parameter=name, completed=False, points=[res])
+    points.append(res)
+    current, state = values[0], solver.state()
+    for i, target in enumerate(values[1:], 1):
+        h = target - current
+        while True:
+            trial = current + h
+            solver.set_state(state)
+            solver.set_parameters(scene.with_(**{name: trial}))
+            res = result_of(solver, *solver.solve())
+            if res.converged:
+                points.append(res)
+                current, state = trial, solver.state()
+                if abs(current - target) <= 1e-12 * max(1.0, abs(target)):
+                    current = target
+                    break
+                h = target - current  # try the rest of the way again
+            else:
+                h /= 2
+                if abs(h) < min_step:
+                    points.append(res)
+                    return Branch(parameter=name, completed=False, points=points)
+        if progress:
+            progress(i, len(values), points[-1])
+    return Branch(parameter=name, completed=True, points=points)
+
+
+def save_json(obj, path, comm=MPI.COMM_WORLD):
+    """Write a Result or Branch as JSON (rank 0 writes)."""
+    if comm.rank == 0:
+        with open(path, "w") as f:
+            json.dump(obj.as_dict(), f)
+    comm.Barrier()
+
+
+def load_start(path):
+    """A Result from a solve or branch JSON file: the last converged point of a branch."""
+    try:
+        with open(path) as f:
+            d = json.load(f)
+        if "points" in d:
+            pts = [p for p in d["points"] if p.get("converged")]
+            if not pts:
+                raise InputError(f"--start {path}: the branch has no converged point")
+            d = pts[-1]
+        return Result.from_dict(d)
+    except InputError:
+        raise
+    except (OSError, ValueError, KeyError, TypeError) as e:
+        raise InputError(f"cannot read --start file {path}: {e}") from None

@@ -1,0 +1,136 @@
+"""Command line: `fenics-membrane solve ...` and `fenics-membrane branch ...`.
+
+Arguments with one leading dash (-snes_monitor, -pc_factor_mat_solver_type mumps)
+go to the PETSc options database. Exit status: 0 success, 1 not converged or
+not completed (the JSON is still written), 2 bad input.
+"""
+
+import argparse
+import math
+import os
+import sys
+
+from .scene import FOUR_PI, InputError
+
+
+class _Parser(argparse.ArgumentParser):
+    def error(self, message):
+        raise InputError(message)
+
+
+def _physics(p, with_volume):
+    if with_volume:
+        p.add_argument("--reduced-volume", type=float, required=True, metavar="X",
+                       help="reduced volume Vhat = 3V / (4 pi R^3) in (0, 1]")
+    p.add_argument("--w", type=float, default=0.0, help="angular velocity (default 0)")
+    p.add_argument("--rho", type=float, default=1.0, help="surface density (default 1)")
+    p.add_argument("--c-kappa", type=float, default=1.0, help="bending rigidity (default 1)")
+    p.add_argument("--area", type=float, default=FOUR_PI, help="area A (default 4 pi)")
+    p.add_argument("--guess", choices=["oblate", "prolate", "sphere-s2"], default="oblate",
+                   help="initial guess: spheroid of the requested Vhat, or sphere + amplitude S2")
+    p.add_argument("--guess-amplitude", type=float, default=0.1,
+                   help="amplitude of S2 for --guess sphere-s2 (> 0 prolate, < 0 oblate)")
+    p.add_argument("--start", metavar="FILE",
+                   help="start from a solve or branch JSON (its last converged point)")
+    p.add_argument("--cells", type=int, default=256, help="cells of the 1D mesh (default 256)")
+    p.add_argument("--degree", type=int, default=2, help="Lagrange degree k >= 1 (default 2)")
+    p.add_argument("--json", metavar="FILE", help="write the result as JSON")
+    p.add_argument("--quiet", action="store_true", help="print nothing but errors")
+
+
+def parser():
+    p = _Parser(prog="fenics-membrane", description=__doc__.splitlines()[0])
+    sub = p.add_subparsers(dest="command", required=True, parser_class=_Parser)
+    s = sub.add_parser("solve", help="solve for one equilibrium shape")
+    _physics(s, with_volume=True)
+    b = sub.add_parser("branch", help="follow a branch by natural-parameter continuation")
+    _physics(b, with_volume=False)
+    b.add_argument("--parameter", choices=["reduced-volume"], default="reduced-volume")
+    b.add_argument("--from", dest="start_value", type=float, required=True)
+    b.add_argument("--to", dest="stop_value", type=float, required=True)
+    b.add_argument("--step", type=float, required=True, help="positive step size")
+    return p
+
+
+def _is_petsc(token):
+    return token.startswith("-") and not token.startswith("--") and token[1:2].isalpha()
+
+
+def _split_petsc(argv):
+    """Split argv into ours (--long) and PETSc's (-single_dash, each with its value if any)."""
+    ours, petsc, i = [], [], 0
+    while i < len(argv):
+        if _is_petsc(argv[i]):
+            has_value = i + 1 < len(argv) and not argv[i + 1].startswith("--") \
+                and not _is_petsc(argv[i + 1])
+            petsc += argv[i:i + 1 + has_value]
+            i += 1 + has_value
+        else:
+            ours.append(argv[i])
+            i += 1
+    return ours, petsc
+
+
+def run(argv):
+    ours, petsc = _split_petsc(argv)
+    args = parser().parse_args(ours)
+    from petsc4py import PETSc
+    if petsc:
+        PETSc.Options().insertString(" ".join(petsc))
+
+    from . import api
+    from .scene import Scene
+    from mpi4py import MPI
+    comm = MPI.COMM_WORLD
+    quiet = args.quiet or comm.rank != 0
+    vhat = args.reduced_volume if args.command == "solve" else args.start_value
+    scene = Scene(reduced_volume=vhat, w=args.w, rho=args.rho, c_kappa=args.c_kappa,
+                  area=args.area, cells=args.cells, degree=args.degree)
+    guess = api.load_start(args.start) if args.start else args.guess
+    if args.command == "solve":
+        res = api.solve(scene, guess, args.guess_amplitude, comm)
+        if not quiet:
+            print(res.summary())
+        if args.json:
+            api.save_json(res, args.json, comm)
+        return 0 if res.converged else 1
+
+    for name in ("stop_value", "step"):
+        if not math.isfinite(getattr(args, name)):
+            raise InputError(f"--{name.split('_')[0]} must be a finite number")
+    if not args.step > 0:
+        raise InputError(f"--step must be positive, got {args.step!r}")
+    scene.with_(reduced_volume=args.stop_value)  # validates the target
+
+    def progress(i, n, res):
+        if not quiet and sys.stderr.isatty():
+            print(f"\r point {i + 1}/{n}  Vhat={res.reduced_volume:.6g}  "
+                  f"its={res.newton_iterations}", end="", file=sys.stderr, flush=True)
+
+    br = api.branch(scene, args.parameter, args.start_value, args.stop_value, args.step,
+                    guess, args.guess_amplitude, comm, progress=progress)
+    if not quiet:
+        if sys.stderr.isatty():
+            print(file=sys.stderr)
+        for res in br.points:
+            print(res.summary())
+        print(f"branch {'completed' if br.completed else 'NOT completed'}: "
+              f"{len(br.points)} points")
+    if args.json:
+        api.save_json(br, args.json, comm)
+    return 0 if br.completed else 1
+
+
+def main(argv=None):
+    argv = sys.argv[1:] if argv is None else argv
+    try:
+        return run(argv)
+    except InputError as e:
+        print(f"fenics-membrane: error: {e}", file=sys.stderr)
+        return 2
+    except Exception as e:  # a failure of ours: one line, unless debugging
+        if os.environ.get("FENICS_MEMBRANE_DEBUG"):
+            raise
+        print(f"fenics-membrane: internal error: {type(e).__name__}: {e} "
+              "(set FENICS_MEMBRANE_DEBUG=1 for a traceback)", file=sys.stderr)
+        return 1

@@ -1,0 +1,451 @@
+"""The bordered nonlinear system for (psi, kappa, r; L, p0, p_ext) and its PETSc SNES.
+
+Unknowns: the mixed P_k field u = (psi, kappa, r) on a 1D mesh of [0, 1] in scaled
+arc length, and three reals theta = (L, p0, p_ext). dolfinx has no Real space, so
+the reals are appended to dolfinx's global numbering: every rank owns its dolfinx
+dofs as numbered by dolfinx, and the last rank also owns the three reals. The
+Jacobian
+
+    [ dF/du   dF/dtheta ]      rows: field equations (E1, E3, E2) and
+    [ dg/du   dg/dtheta ]            g = (turning - pi, area - A, volume - V)
+
+is one AIJ matrix, filled from forms compiled once: dF/du by ufl.derivative, the
+columns dF/dtheta and the corner dg/dtheta by ufl.diff with respect to the
+wrapped Constants, the rows dg/du by ufl.derivative of the functionals.
+Strong conditions psi(0) = 0, r(0) = 0 are identity rows.
+
+The discrete problem is always posed at the unit scale, A = 4 pi (R = 1), by the
+paper's scaling remark: if (Gamma, p0, p_ext) solves the scene with area
+A = 4 pi R^2 and rotation w, then (Gamma / R, R^2 p0, R^3 p_ext) solves it with area 4 pi
+and rotation R^2 w. Unknowns, residuals and tolerances are then of order one for
+any area; guesses go in and results come out in the scene's own units.
+"""
+
+import math
+import time
+
+import numpy as np
+import ufl
+from ufl.algorithms import expand_derivatives
+from dolfinx import fem, mesh
+from mpi4py import MPI
+from petsc4py import PETSc
+
+import forms
+
+from . import compat
+from .scene import Scene
+
+PSI, KAPPA, R = 0, 1, 2
+REALS = ("L", "p0", "p_ext")
+
+# Defaults for the PETSc options database; anything set there (command line,
+# PETSc.Options() in Python) wins.
+DEFAULT_OPTIONS = {
+    "snes_type": "newtonls",
+    "snes_linesearch_type": "bt",
+    "snes_rtol": 1e-12,
+    "snes_atol": 1e-11,
+    "snes_stol": 1e-16,
+    "snes_max_it": 50,
+    "ksp_type": "preonly",
+    "pc_type": "lu",
+}
+
+
+def _reason_name(reason):
+    for name, value in vars(PETSc.SNES.ConvergedReason).items():
+        if value == reason and not name.startswith("_"):
+            return name
+    return str(reason)
+
+
+class ShapeSolver:
+    """The discrete problem of one scene: mesh, space, forms, bordered matrix, SNES.
+
+    The structure (which terms, mesh, degree) is fixed at construction; the
+    parameter values (w, rho, c_kappa, A, Vhat) can change between solves, which
+    is what continuation does. Only the terms the scene needs are compiled: no
+    centrifugal form at w = 0, no bending form at c_kappa = 0.
+    """
+
+    def __init__(self, scene: Scene, comm=MPI.COMM_WORLD, options_prefix="", jit=None):
+        self.comm = comm
+        self._scale(scene)
+        self.prefix = options_prefix
+        self.msh = mesh.create_interval(comm, scene.cells, [0.0, 1.0])
+        self.W = compat.mixed_space(self.msh, scene.degree, 3)
+        self.u = fem.Function(self.W)
+
+        c = lambda v: fem.Constant(self.msh, PETSc.ScalarType(v))  # noqa: E731
+        # The reals, each wrapped once in a ufl.variable so that ufl.diff finds it.
+        self._real_consts = [c(1.0), c(0.0), c(0.0)]
+        self._real_vars = [ufl.variable(k) for k in self._real_consts]
+        u = self.unit
+        self.w, self.rho, self.c_kappa = c(u.w), c(u.rho), c(u.c_kappa)
+        self.terms = self._terms(scene)
+        self._build_forms(jit)
+        self._build_layout()
+        self._build_snes()
+        self._profile_solver = None
+
+    def _scale(self, scene):
+        """Record the scene and its unit-scale twin (area 4 pi, w -> R^2 w)."""
+        self.scene = scene
+        self.R = scene.radius
+        self.unit = scene.with_(area=4 * math.pi, w=scene.w * self.R**2)
+
+    # -- forms ------------------------------------------------------------------------
+
+    @staticmethod
+    def _terms(scene):
+        """The names of the residual terms this scene needs."""
+        terms = ["psi_relation", "r_relation", "tension", "pressure"]
+        if scene.c_kappa != 0:
+            terms.append("bending")
+        if scene.w != 0:
+            terms.append("centrifugal")
+        return tuple(terms)
+
+    def _build_forms(self, jit):
+        psi, kappa, r = ufl.split(self.u)
+        chi, xi, eta = ufl.TestFunctions(self.W)
+        L, p0, p_ext = self._real_vars
+        dx = ufl.dx
+        term = {
+            "psi_relation": lambda: forms.psi_relation(psi, kappa, r, chi, L, dx),
+            "r_relation": lambda: forms.r_relation(r, psi, eta, L, dx),
+            "tension": lambda: forms.tension(kappa, r, xi, p0, L, dx),
+            "pressure": lambda: forms.pressure(r, xi, p_ext, L, dx),
+            "bending": lambda: forms.bending(psi, kappa, r, xi, L, self.c_kappa, dx),
+            "centrifugal": lambda: forms.centrifugal(psi, r, xi, self.rho, self.w, L, dx),
+        }
+        F = sum(term[name]() for name in self.terms)
+        g = [forms.turning(psi, L, dx), forms.area(r, L, dx), forms.volume(psi, r, L, dx)]
+
+        def compiled(a):
+            a = expand_derivatives(a)
+            return None if a.empty() else compat.form(a, jit)
+
+        du = ufl.TrialFunction(self.W)
+        self.F_form = compiled(F)
+        self.J_form = compiled(ufl.derivative(F, self.u, du))
+        self.F_cols = [compiled(ufl.diff(F, v)) for v in self._real_vars]
+        self.g_forms = [compiled(gi) for gi in g]
+        self.g_rows = [compiled(ufl.derivative(gi, self.u, ufl.TestFunction(self.W))) for gi in g]
+        self.g_corner = [[compiled(ufl.diff(gi, v)) for v in self._real_vars] for gi in g]
+        self.energy_form = compiled(forms.bending_energy(psi, kappa, r, L, self.c_kappa, dx))
+        self.inertia_form = compiled(forms.moment_of_inertia(r, self.rho, L, dx))
+        self.n_forms = 3 + sum(f is not None for f in self.F_cols + self.g_rows
+                               + sum(self.g_corner, []))
+
+    # -- layout -----------------------------------------------------------------------
+
+    def _build_layout(self):
+        comm = self.comm
+        imap = self.W.dofmap.index_map
+        bs = self.W.dofmap.index_map_bs
+        self.n_owned = imap.size_local * bs
+        self.n_fields = imap.size_global * bs
+        self.first = imap.local_range[0] * bs
+        self.is_last = comm.rank == comm.size - 1
+        self.n_local = self.n_owned + (3 if self.is_last else 0)
+        self.n_global = self.n_fields + 3
+        self.real_rows = np.arange(self.n_fields, self.n_fields + 3, dtype=PETSc.IntType)
+        self.owned_cols = np.arange(self.first, self.first + self.n_owned, dtype=PETSc.IntType)
+
+        # Strong conditions psi(0) = 0 and r(0) = 0 are identity rows. At the far pole,
+        # psi(1) = pi holds through the turning constraint, and r(1) = 0 replaces the
+        # row of the shape equation (E3) tested with the hat function of kappa at t = 1:
+        # the continuous problem has one redundant condition (a first integral), and
+        # this choice keeps the Jacobian well conditioned. The other choice, r(1) left
+        # free, has a near-null mode (an open hole of radius r(1) at the pole) whose
+        # singular value falls as h^3.5: L then drifts at the 1e-7 level with the mesh.
+        # The E3 residual of the replaced row is the closure residual.
+        tdim = self.msh.topology.dim
+        left = mesh.locate_entities_boundary(self.msh, tdim - 1, lambda x: np.isclose(x[0], 0.0))
+        right = mesh.locate_entities_boundary(self.msh, tdim - 1, lambda x: np.isclose(x[0], 1.0))
+
+        def owned(i, facets):
+            d = fem.locate_dofs_topological(self.W.sub(i), tdim - 1, facets)
+            return np.unique(d[d < self.n_owned]).astype(PETSc.IntType)
+
+        self.bc_local = np.concatenate([owned(PSI, left), owned(R, left)])
+        # A vertex's dofs are owned by the vertex's owner: both or neither are here.
+        self.end_kappa, self.end_r = owned(KAPPA, right), owned(R, right)
+        # Rows replaced by a unit entry: (row, column) local pairs.
+        self._unit_rows = list(zip(self.bc_local, self.bc_local)) + list(zip(self.end_kappa,
+                                                                            self.end_r))
+
+        # The field Jacobian's sparsity, with three more columns for the reals per row.
+        self.A00 = fem.petsc.create_matrix(self.J_form)
+        fem.petsc.assemble_matrix(self.A00, self.J_form)
+        self.A00.assemble()
+        ai, aj, _ = self.A00.getValuesCSR()
+        counts = np.diff(ai)
+        rows_of = np.repeat(np.arange(self.n_owned), counts)
+        self._pos_a = np.arange(len(aj)) + 3 * rows_of
+        ptr = (ai + 3 * np.arange(self.n_owned + 1)).astype(PETSc.IntType)
+        self._pos_c = ptr[1:, None] - 3 + np.arange(3)[None, :]  # (n_owned, 3)
+        cols = np.empty(ptr[-1], dtype=PETSc.IntType)
+        cols[self._pos_a] = aj
+        cols[self._pos_c] = self.real_rows[None, :]
+        self._cols = cols
+        # setValuesCSR fills the rank's rows from its first; on the last rank the three
+        # real rows follow, empty here (they are set by setValues from every rank).
+        self._csr_ptr = np.concatenate([ptr, np.full(3 if self.is_last else 0, ptr[-1])]
+                                       ).astype(PETSc.IntType)
+        self._vals = np.zeros(len(cols), dtype=PETSc.ScalarType)
+        # Replaced rows (the strong conditions and r(1) = 0) become unit rows.
+        self._unit_span = [np.arange(ptr[i], ptr[i + 1]) for i, _ in self._unit_rows]
+        self._unit_pos = [ptr[i] + np.flatnonzero(cols[ptr[i]:ptr[i + 1]] == self.first + j)[0]
+                          for i, j in self._unit_rows]
+
+        lo, hi = self.first, self.first + self.n_local
+        ncols = np.diff(ptr)
+        d_nnz = np.add.reduceat(((cols >= lo) & (cols < hi)).astype(PETSc.IntType), ptr[:-1]) \
+            if len(cols) else np.zeros(0, PETSc.IntType)
+        d_nnz = np.asarray(d_nnz, dtype=PETSc.IntType)[: self.n_owned]
+        o_nnz = (ncols - d_nnz).astype(PETSc.IntType)
+        if self.is_last:
+            d_nnz = np.concatenate([d_nnz, np.full(3, self.n_local, PETSc.IntType)])
+            o_nnz = np.concatenate([o_nnz, np.full(3, self.n_global - self.n_local, PETSc.IntType)])
+        self.J = PETSc.Mat().createAIJ(((self.n_local, self.n_global), (self.n_local, self.n_global)),
+                                       nnz=(d_nnz, o_nnz), comm=comm)
+        self.J.setOption(PETSc.Mat.Option.NEW_NONZERO_ALLOCATION_ERR, False)
+        self.J.setUp()
+        self.X = self.J.createVecRight()
+        self.Fvec = self.J.createVecLeft()
+        self._b = fem.petsc.create_vector(self.F_form)
+
+    # -- state ------------------------------------------------------------------------
+
+    def _set_from(self, X):
+        """Copy the bordered vector X into the Function u and the real Constants."""
+        x = X.getArray(readonly=True)
+        self.u.x.array[: self.n_owned] = x[: self.n_owned]
+        compat.scatter_forward(self.u)
+        reals = self.comm.bcast(x[self.n_owned:].copy() if self.is_last else None,
+                                root=self.comm.size - 1)
+        for k, v in zip(self._real_consts, reals):
+            k.value = v
+
+    def _get_into(self, X):
+        x = X.getArray()
+        x[: self.n_owned] = self.u.x.array[: self.n_owned]
+        if self.is_last:
+            x[self.n_owned:] = [k.value for k in self._real_consts]
+
+    @property
+    def reals(self):
+        """L, p0, p_ext in the scene's units."""
+        L, p0, p_ext = (float(k.value) for k in self._real_consts)
+        return {"L": L * self.R, "p0": p0 / self.R**2, "p_ext": p_ext / self.R**3}
+
+    def set_parameters(self, scene: Scene):
+        """Change parameter values; the structure (terms, mesh, degree) must match."""
+        if self._terms(scene) != self.terms or (scene.cells, scene.degree) != (
+                self.scene.cells, self.scene.degree):
+            raise ValueError("scene needs a different discrete problem; build a new ShapeSolver")
+        self._scale(scene)
+        u = self.unit
+        self.w.value, self.rho.value, self.c_kappa.value = u.w, u.rho, u.c_kappa
+
+    def state(self):
+        """A copy of the current unknowns (for continuation)."""
+        self._get_into(self.X)
+        return self.X.copy()
+
+    def set_state(self, X):
+        X.copy(self.X)
+        self._set_from(self.X)
+
+    def set_guess(self, guess):
+        """Interpolate a guess {t, psi, kappa, r, L[, p0, p_ext]} (scene units) onto the mesh."""
+        t = np.asarray(guess["t"])
+        to_unit = {"psi": 1.0, "kappa": self.R, "r": 1 / self.R}
+        for i, key in ((PSI, "psi"), (KAPPA, "kappa"), (R, "r")):
+            vals = np.asarray(guess[key]) * to_unit[key]
+            self.u.sub(i).interpolate(lambda x, v=vals: np.interp(x[0], t, v))
+        compat.scatter_forward(self.u)
+        self.u.x.array[self.bc_local] = 0.0
+        compat.scatter_forward(self.u)
+        self._real_consts[0].value = guess["L"] / self.R
+        if "p0" in guess and "p_ext" in guess:
+            self._real_consts[1].value = guess["p0"] * self.R**2
+            self._real_consts[2].value = guess["p_ext"] * self.R**3
+        else:
+            self._fit_multipliers()
+        self._get_into(self.X)
+
+    def _fit_multipliers(self):
+        """Guess p0 and p_ext for the current shape.
+
+        p_ext follows from p0 by the virial identity of the equilibria,
+        2 p0 A + 3 p_ext V + 2 rho w^2 I = 0 (stationarity of H - w^2 I / 2 under
+        dilation; H is scale invariant). p0 is 6 c_kappa / R^2, where the oblate and
+        prolate branches leave the sphere; for the pure fluid it is the least-squares
+        fit of the shape equation, which is then algebraic in the curvature.
+        """
+        s = self.unit
+        ratio = -2 * s.area / (3 * s.volume)
+        rot = -2 * s.w**2 * self._scalar(self.inertia_form) / (3 * s.volume)
+        if s.c_kappa > 0:
+            p0 = 6 * s.c_kappa
+        else:
+            self._real_consts[1].value, self._real_consts[2].value = 0.0, rot
+            f0 = self._assemble_owned(self.F_form)
+            d = self._assemble_owned(self.F_cols[1]) + ratio * self._assemble_owned(self.F_cols[2])
+            keep = np.setdiff1d(np.arange(self.n_owned), self.bc_local)
+            f0, d = f0[keep], d[keep]
+            p0 = -self.comm.allreduce(d @ f0) / self.comm.allreduce(d @ d)
+        self._real_consts[1].value = p0
+        self._real_consts[2].value = ratio * p0 + rot
+
+    # -- assembly ---------------------------------------------------------------------
+
+    def _assemble_owned(self, f):
+        """Assemble a linear form and return the owned values (a copy)."""
+        with self._b.localForm() as loc:
+            loc.set(0.0)
+        fem.petsc.assemble_vector(self._b, f)
+        self._b.ghostUpdate(PETSc.InsertMode.ADD, PETSc.ScatterMode.REVERSE)
+        return self._b.getArray(readonly=True).copy()
+
+    def _scalar(self, f):
+        return 0.0 if f is None else self.comm.allreduce(fem.assemble_scalar(f), op=MPI.SUM)
+
+    def constraint_values(self):
+        """turning - pi, area - A, volume - V at the unit scale."""
+        s = self.unit
+        return np.array([self._scalar(self.g_forms[0]) - math.pi,
+                         self._scalar(self.g_forms[1]) - s.area,
+                         self._scalar(self.g_forms[2]) - s.volume])
+
+    def _residual(self, snes, X, F):
+        self._set_from(X)
+        f = F.getArray()
+        f[: self.n_owned] = self._assemble_owned(self.F_form)
+        x = X.getArray(readonly=True)
+        f[self.bc_local] = x[self.bc_local]
+        f[self.end_kappa] = x[self.end_r]
+        g = self.constraint_values()
+        if self.is_last:
+            f[self.n_owned:] = g
+
+    def _jacobian(self, snes, X, J, P):
+        self._set_from(X)
+        self.A00.zeroEntries()
+        fem.petsc.assemble_matrix(self.A00, self.J_form)
+        self.A00.assemble()
+        vals = self._vals
+        vals[self._pos_a] = self.A00.getValuesCSR()[2]
+        for j, f in enumerate(self.F_cols):
+            vals[self._pos_c[:, j]] = 0.0 if f is None else self._assemble_owned(f)
+        for span, pos in zip(self._unit_span, self._unit_pos):
+            vals[span] = 0.0
+            vals[pos] = 1.0
+        P.setValuesCSR(self._csr_ptr, self._cols, vals, addv=PETSc.InsertMode.INSERT)
+        rows = np.array([self._assemble_owned(f) for f in self.g_rows])
+        P.setValues(self.real_rows, self.owned_cols, rows, addv=PETSc.InsertMode.INSERT)
+        corner = np.array([[self._scalar(f) for f in row] for row in self.g_corner])
+        if self.is_last:
+            P.setValues(self.real_rows, self.real_rows, corner, addv=PETSc.InsertMode.INSERT)
+        P.assemble()
+        if J != P:
+            J.assemble()
+
+    # -- SNES -------------------------------------------------------------------------
+
+    def _build_snes(self):
+        opts = PETSc.Options()
+        for key, val in DEFAULT_OPTIONS.items():
+            if not opts.hasName(self.prefix + key):
+                opts[self.prefix + key] = val
+        if not opts.hasName(self.prefix + "pc_factor_mat_solver_type"):
+            for pkg in ("mumps", "superlu_dist"):
+                if PETSc.Sys.hasExternalPackage(pkg):
+                    opts[self.prefix + "pc_factor_mat_solver_type"] = pkg
+                    break
+        self.snes = PETSc.SNES().create(self.comm)
+        self.snes.setOptionsPrefix(self.prefix)
+        self.snes.setFunction(self._residual, self.Fvec)
+        self.snes.setJacobian(self._jacobian, self.J)
+        self.snes.setFromOptions()
+
+    def solve(self):
+        """Newton from the current state. Returns (converged, reason, iterations, seconds)."""
+        self._get_into(self.X)
+        self.comm.Barrier()
+        t0 = time.perf_counter()
+        self.snes.solve(None, self.X)
+        seconds = self.comm.allreduce(time.perf_counter() - t0, op=MPI.MAX)
+        self._set_from(self.X)
+        reason = self.snes.getConvergedReason()
+        return reason > 0, _reason_name(reason), self.snes.getIterationNumber(), seconds
+
+    # -- diagnostics ------------------------------------------------------------------
+
+    def closure_residual(self):
+        """The one condition left free: the shape equation (E3) tested at the far pole.
+
+        psi(L) = pi and r(L) = 0 are imposed; this residual of the replaced row is at
+        the unit scale (A = 4 pi) and tends to zero under refinement.
+        """
+        f = self._assemble_owned(self.F_form)[self.end_kappa]
+        return self.comm.allreduce(float(f[0]) if len(f) else 0.0, op=MPI.SUM)
+
+    def bending_energy(self):
+        """H = c_kappa/2 int kappa^2 dA, which does not depend on the scale."""
+        return self._scalar(self.energy_form)
+
+    def moment_of_inertia(self):
+        """I = rho int r^2 dA in the scene's units."""
+        return self.R**4 * self._scalar(self.inertia_form)
+
+    def area_volume(self):
+        """The area and volume of the current shape, in the scene's units."""
+        g = self.constraint_values()
+        return (g[1] + self.unit.area) * self.R**2, (g[2] + self.unit.volume) * self.R**3
+
+    def profile(self):
+        """The profile at the P_k nodes, gathered on every rank, sorted by arc length.
+
+        Returns {s, r, z, psi, kappa}; z(s) = int_0^s sin psi, shifted so that the
+        poles sit at -z(L)/2 and z(L)/2.
+        """
+        out = {}
+        for i, key in ((PSI, "psi"), (KAPPA, "kappa"), (R, "r")):
+            V, dofs = self.W.sub(i).collapse()
+            n = V.dofmap.index_map.size_local * V.dofmap.index_map_bs
+            t = V.tabulate_dof_coordinates()[:n, 0]
+            v = self.u.x.array[np.asarray(dofs)[:n]]
+            t = np.concatenate(self.comm.allgather(t))
+            v = np.concatenate(self.comm.allgather(v))
+            order = np.argsort(t, kind="stable")
+            out["t"], out[key] = t[order], v[order]
+        out["s"] = out.pop("t") * self.reals["L"]
+        out["r"] = out["r"] * self.R
+        out["kappa"] = out["kappa"] / self.R
+        out["z"] = self._height(out)
+        return out
+
+    def _height(self, prof):
+        """z(s) = int_0^s sin psi ds at the nodes: exact for P_k psi up to quadrature.
+
+        Gauss-Legendre on each node interval, psi interpolated by the local
+        polynomial through the cell's nodes (k + 1 of them).
+        """
+        k = self.scene.degree
+        s, psi = prof["s"], prof["psi"]
+        gx, gw = np.polynomial.legendre.leggauss(2 * k + 4)
+        z = np.zeros_like(s)
+        for c in range(self.scene.cells):
+            idx = np.arange(c * k, c * k + k + 1)
+            sc, pc = s[idx], psi[idx]
+            coef = np.polyfit(sc - sc[0], pc, k)
+            for j in range(1, k + 1):
+                a, b = sc[j - 1], sc[j]
+                q = a + (b - a) * (gx + 1) / 2
+                z[idx[j]] = z[idx[j - 1]] + (b - a) / 2 * gw @ np.sin(np.polyval(coef, q - sc[0]))
+        return z - z[-1] / 2

@@ -1,0 +1,44 @@
+import json
+import math
+import pathlib
+import sys
+
+import numpy as np
+import pytest
+
+ROOT = pathlib.Path(__file__).resolve().parent.parent
+sys.path.insert(0, str(ROOT))
+
+# The paper's tables, corrected (a copy of shared/reference/paper_tables.json).
+TABLES = {t["name"]: t for t in json.loads((ROOT / "tests/data/paper_tables.json").read_text())["tables"]}
+
+
+def printed_tolerance(value):
+    """Half a unit in the last printed digit of a table entry."""
+    text = repr(value)
+    decimals = len(text.split(".")[1]) if "." in text else 0
+    return 0.5 * 10.0 ** (-decimals)
+
+
+def exact_vhat(printed):
+    """The table's Vhat are equispaced values rounded to 3 digits (0.498 is 0.49833...)."""
+    exact = np.linspace(printed[0], printed[-1], len(printed))
+    assert np.allclose(np.round(exact, 3), printed, atol=1e-9), "Vhat are not equispaced"
+    return exact
+
+
+def assert_collective(ok, comm=None, msg=""):
+    """Assert on every rank at once, so a failure on one rank cannot hang the other."""
+    from mpi4py import MPI
+    comm = comm or MPI.COMM_WORLD
+    assert comm.allreduce(bool(ok), op=MPI.LAND), msg
+
+
+@pytest.fixture(scope="session")
+def tables():
+    return TABLES
+
+
+@pytest.fixture(scope="session")
+def four_pi():
+    return 4 * math.pi

@@ -1,0 +1,45 @@
+"""Mesh convergence of the multipliers: p0 converges as h^2 for P1 and h^(2k) for P2-P4.
+
+Reference: P4 on 128 cells (its own error is about 1e-13: it agrees with P5 on 96
+cells to 1.2e-13), started from the default P2 solution.
+"""
+
+import math
+
+import pytest
+
+from fenics_membrane import Scene, solve
+
+VHAT = 0.75
+
+
+@pytest.fixture(scope="module")
+def reference():
+    base = solve(Scene(reduced_volume=VHAT), "oblate")
+    ref = solve(Scene(reduced_volume=VHAT, cells=128, degree=4), base)
+    assert base.converged and ref.converged
+    return base, ref
+
+
+@pytest.mark.parametrize("degree, cells, low, high", [
+    (1, (32, 64), 1.8, 2.3),
+    (2, (16, 32), 3.7, 4.4),
+    (3, (8, 16), 5.5, 6.6),
+    (4, (8, 16), 7.5, 8.6),
+])
+def test_observed_order_of_p0(reference, degree, cells, low, high):
+    base, ref = reference
+    errors = []
+    for n in cells:
+        res = solve(Scene(reduced_volume=VHAT, cells=n, degree=degree), base)
+        assert res.converged
+        errors.append(abs(res.p0 - ref.p0))
+    order = math.log2(errors[0] / errors[1])
+    assert low <= order <= high, (degree, errors, order)
+    assert errors[1] > 1e-11  # the reference is fine enough to see the rate
+
+
+def test_default_discretisation_gives_p0_to_1e8(reference):
+    base, ref = reference
+    assert abs(base.p0 - ref.p0) < 1e-8
+    assert abs(base.p_ext - ref.p_ext) < 1e-7

@@ -50,7 +50,7 @@ class Result:
         state = "converged" if self.converged else "NOT CONVERGED"
         return (f"{state} ({self.reason}, {self.newton_iterations} its): Vhat={self.reduced_volume:.6g} "
                 f"w={self.w:g} p0={self.p0:.10g} p_ext={self.p_ext:.10g} L={self.length:.10g} "
-                f"H={self.bending_energy:.8g} r(L)={self.closure_residual:.1e} "
+                f"H={self.bending_energy:.8g} closure={self.closure_residual:.1e} "
                 f"[P{self.degree}, {self.cells} cells, {self.ranks} rank(s), {self.solve_seconds:.3f} s]")
 
     def as_dict(self):

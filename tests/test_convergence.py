@@ -27,16 +27,26 @@ def reference():
     (3, (8, 16), 5.5, 6.6),
     (4, (8, 16), 7.5, 8.6),
 ])
-def test_observed_order_of_p0(reference, degree, cells, low, high):
+@pytest.mark.parametrize("key", ["p0", "p_ext"])
+def test_observed_order(reference, degree, cells, low, high, key):
     base, ref = reference
     errors = []
     for n in cells:
         res = solve(Scene(reduced_volume=VHAT, cells=n, degree=degree), base)
         assert res.converged
-        errors.append(abs(res.p0 - ref.p0))
+        errors.append(abs(getattr(res, key) - getattr(ref, key)))
     order = math.log2(errors[0] / errors[1])
     assert low <= order <= high, (degree, errors, order)
     assert errors[1] > 1e-11  # the reference is fine enough to see the rate
+
+
+@pytest.mark.parametrize("degree, cells", [(2, (32, 64)), (3, (16, 32)), (4, (8, 16))])
+def test_length_converges(reference, degree, cells):
+    """L converges too (at least as h^(k+2)); r(1) = 0 is imposed, so L is well determined."""
+    base, ref = reference
+    errors = [abs(solve(Scene(reduced_volume=VHAT, cells=n, degree=degree), base).length
+                  - ref.length) for n in cells]
+    assert math.log2(errors[0] / errors[1]) >= degree + 1.8, errors
 
 
 def test_default_discretisation_gives_p0_to_1e8(reference):

@@ -28,7 +28,9 @@ def test_constraints_hold():
     assert abs(res.reduced_volume - 0.7) < 1e-10
     prof = res.profile
     assert abs(prof["psi"][0]) < 1e-14 and abs(prof["psi"][-1] - math.pi) < 1e-10
-    assert abs(prof["r"][0]) < 1e-14 and abs(res.closure_residual) < 1e-5
+    assert abs(prof["r"][0]) < 1e-14 and abs(prof["r"][-1]) < 1e-14
+    # The replaced row of E3 at the far pole holds too: the discrete first integral.
+    assert abs(res.closure_residual) < 1e-9
 
 
 @pytest.mark.parametrize("area", [1e-4, 9.0, 1e4])

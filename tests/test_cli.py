@@ -1,0 +1,83 @@
+"""The command-line contract: names, JSON keys, exit status and one-line errors."""
+
+import json
+import subprocess
+import sys
+
+import pytest
+from conftest import ROOT
+
+SOLVE_KEYS = {"converged", "reason", "newton_iterations", "p0", "p_ext", "length",
+              "reduced_volume", "area", "volume", "w", "rho", "c_kappa", "bending_energy",
+              "closure_residual", "cells", "degree", "ranks", "solve_seconds", "profile"}
+
+
+def run(*args):
+    return subprocess.run([sys.executable, "-m", "fenics_membrane", *args], cwd=ROOT,
+                          capture_output=True, text=True, timeout=300)
+
+
+def test_solve_writes_the_contract(tmp_path):
+    out = tmp_path / "s.json"
+    p = run("solve", "--reduced-volume", "0.75", "--cells", "64", "--json", str(out))
+    assert p.returncode == 0, p.stderr
+    assert p.stdout.count("\n") == 1 and p.stdout.startswith("converged")
+    d = json.loads(out.read_text())
+    assert SOLVE_KEYS <= d.keys()
+    assert d["converged"] and d["reason"].startswith("CONVERGED") and d["ranks"] == 1
+    assert abs(d["p0"] - 5.5495) < 1e-3 and (d["cells"], d["degree"]) == (64, 2)
+    assert {"s", "r", "z", "psi", "kappa"} <= d["profile"].keys()
+    assert len(d["profile"]["r"]) == 2 * 64 + 1
+
+
+def test_branch_then_start_from_it(tmp_path):
+    out = tmp_path / "b.json"
+    p = run("branch", "--from", "0.95", "--to", "0.8", "--step", "0.07", "--cells", "64",
+            "--json", str(out))
+    assert p.returncode == 0, p.stderr
+    d = json.loads(out.read_text())
+    assert d["parameter"] == "reduced_volume" and d["completed"]
+    vhat = [pt["reduced_volume"] for pt in d["points"]]
+    assert vhat == pytest.approx([0.95, 0.88, 0.81, 0.8], abs=1e-10)
+    # --start takes the branch's last converged point, here on another mesh and degree
+    q = run("solve", "--reduced-volume", "0.78", "--start", str(out), "--cells", "32",
+            "--degree", "3", "--json", str(tmp_path / "s.json"))
+    assert q.returncode == 0, q.stderr
+    assert json.loads((tmp_path / "s.json").read_text())["newton_iterations"] <= 5
+
+
+def test_not_converged_exits_1_and_says_so(tmp_path):
+    out = tmp_path / "s.json"
+    p = run("solve", "--reduced-volume", "0.75", "--cells", "32", "--json", str(out),
+            "-snes_max_it", "1")
+    assert p.returncode == 1
+    assert p.stdout.startswith("NOT CONVERGED")
+    d = json.loads(out.read_text())
+    assert not d["converged"] and d["reason"] == "DIVERGED_MAX_IT"
+
+
+@pytest.mark.parametrize("args, words", [
+    (["solve", "--reduced-volume", "1.2"], "reduced-volume"),
+    (["solve", "--reduced-volume", "0"], "reduced-volume"),
+    (["solve", "--reduced-volume", "nan"], "reduced-volume"),
+    (["solve", "--reduced-volume", "0.7", "--area", "-1"], "area"),
+    (["solve", "--reduced-volume", "0.7", "--c-kappa", "-1"], "c-kappa"),
+    (["solve", "--reduced-volume", "0.7", "--cells", "0"], "cells"),
+    (["solve", "--reduced-volume", "0.7", "--degree", "0"], "degree"),
+    (["solve", "--reduced-volume", "0.7", "--start", "/nonexistent.json"], "start"),
+    (["solve", "--reduced-volume", "zero"], "reduced-volume"),
+    (["branch", "--from", "0.9", "--to", "0.8", "--step", "-0.1"], "step"),
+    (["branch", "--from", "0.9", "--to", "1.5", "--step", "0.1"], "reduced-volume"),
+    (["solve"], "reduced-volume"),
+])
+def test_bad_input_is_one_line_and_exit_2(args, words):
+    p = run(*args)
+    assert p.returncode == 2
+    assert p.stderr.count("\n") == 1 and "Traceback" not in p.stderr
+    assert words in p.stderr and p.stdout == ""
+
+
+def test_petsc_options_pass_through():
+    p = run("solve", "--reduced-volume", "0.75", "--cells", "16", "-snes_monitor")
+    assert p.returncode == 0
+    assert "SNES Function norm" in p.stdout

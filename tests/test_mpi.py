@@ -1,0 +1,50 @@
+"""The answer does not depend on the number of ranks: run with mpirun -n 2.
+
+    mpirun -n 2 --allow-run-as-root --oversubscribe /usr/bin/python3 -m pytest -q -m mpi tests
+
+Each rank solves the scene on COMM_WORLD (the mesh split over the ranks, the reals
+owned by the last rank) and alone on COMM_SELF; the two must agree to 1e-10.
+Every assert is collective, so a failure on one rank cannot hang the other.
+"""
+
+import numpy as np
+import pytest
+from conftest import assert_collective
+from mpi4py import MPI
+
+from fenics_membrane import Scene, branch, solve
+
+pytestmark = pytest.mark.mpi
+
+KEYS = ("p0", "p_ext", "length", "bending_energy", "volume", "area", "moment_of_inertia")
+
+
+def _agree(a, b, tol=1e-10):
+    scalars = all(abs(getattr(a, k) - getattr(b, k)) <= tol * max(1.0, abs(getattr(b, k)))
+                  for k in KEYS)
+    profile = all(np.allclose(a.profile[k], b.profile[k], rtol=0, atol=tol)
+                  for k in ("s", "r", "z", "psi", "kappa"))
+    return scalars and profile and a.converged and b.converged
+
+
+def test_runs_on_two_ranks():
+    assert MPI.COMM_WORLD.size == 2, "run the mpi tests with mpirun -n 2"
+
+
+@pytest.mark.parametrize("scene, guess", [
+    (Scene(reduced_volume=0.75), "oblate"),
+    (Scene(reduced_volume=0.6, cells=33, degree=3), "prolate"),
+])
+def test_solve_matches_serial(scene, guess):
+    par = solve(scene, guess, comm=MPI.COMM_WORLD)
+    ser = solve(scene, guess, comm=MPI.COMM_SELF)
+    assert_collective(par.ranks == MPI.COMM_WORLD.size and ser.ranks == 1)
+    assert_collective(_agree(par, ser), msg=f"{par.summary()} vs {ser.summary()}")
+
+
+def test_branch_matches_serial():
+    args = (Scene(cells=64), "reduced_volume", 0.95, 0.75, 0.1)
+    par = branch(*args, guess="oblate", comm=MPI.COMM_WORLD)
+    ser = branch(*args, guess="oblate", comm=MPI.COMM_SELF)
+    ok = par.completed and ser.completed and len(par.points) == len(ser.points) == 3
+    assert_collective(ok and all(_agree(a, b) for a, b in zip(par.points, ser.points)))

@@ -6,7 +6,7 @@ into mixed (psi, kappa, r) weak forms with the reals L, p0, p_ext, solved
 by PETSc SNES.
 """
 
-from .api import Branch, Result, branch, load_start, save_json, solve  # noqa: F401
+from .api import Branch, Result, branch, load_start, points_at, save_json, solve  # noqa: F401
 from .scene import InputError, Scene  # noqa: F401
 from .solver import ShapeSolver  # noqa: F401
 

@@ -173,6 +173,31 @@ def branch(scene: Scene, parameter, start, stop, step, guess="oblate", amplitude
     return Branch(parameter=name, completed=True, points=points)
 
 
+def points_at(scene: Scene, targets, start=0.95, guess="oblate", amplitude=0.1,
+              comm=MPI.COMM_WORLD):
+    """The branch through `start` at the reduced volumes `targets` (in their order).
+
+    Continuation runs from start down through the targets below it and up through
+    those above it. Returns (completed, results), results[i] at targets[i] or None
+    where a branch stopped before reaching it.
+    """
+    targets = [float(v) for v in targets]
+    found = {}
+    completed = True
+    for side in (sorted((v for v in targets if v < start), reverse=True),
+                 sorted(v for v in targets if v >= start)):
+        if not side:
+            continue
+        values = side if side[0] == start else [start] + side
+        br = branch(scene, "reduced_volume", None, None, None, guess, amplitude, comm,
+                    values=values)
+        completed &= br.completed
+        for p in br.points:
+            if p.converged:
+                found[round(p.reduced_volume, 9)] = p
+    return completed, [found.get(round(v, 9)) for v in targets]
+
+
 def save_json(obj, path, comm=MPI.COMM_WORLD):
     """Write a Result or Branch as JSON (rank 0 writes)."""
     if comm.rank == 0:

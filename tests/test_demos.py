@@ -1,0 +1,19 @@
+"""Every demo runs (coarse mesh, quick) and prints its table beside the paper's."""
+
+import subprocess
+import sys
+
+from conftest import ROOT, TABLES
+
+
+def test_demo_table1(tmp_path):
+    p = subprocess.run([sys.executable, str(ROOT / "demos/demo_table1.py"), "--cells", "48",
+                        "--out", str(tmp_path)], capture_output=True, text=True, timeout=600)
+    assert p.returncode == 0, p.stderr
+    rows = [line.split() for line in p.stdout.splitlines() if line.startswith(("oblate", "prolate"))]
+    paper = TABLES["table1_elastic_oblate"]["p0"] + TABLES["table1_elastic_prolate"]["p0"]
+    assert len(rows) == len(paper)
+    for row, p0 in zip(rows, paper):
+        assert abs(float(row[2]) - p0) < 0.01 * abs(p0)  # coarse mesh: 1%
+        assert float(row[3]) == p0
+    assert (tmp_path / "table1_profiles.png").stat().st_size > 10_000

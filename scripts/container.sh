@@ -1,0 +1,37 @@
+#!/bin/bash
+# Build the image and run its default command (the Table 1 demo), then check the output.
+# Uses docker when a Docker engine answers, else podman (with a locally made base image,
+# since there may be no Docker Hub; see shared/notes/environment.md).
+set -euo pipefail
+cd "$(dirname "$0")/.."
+IMAGE=fenics-membrane
+OUT=$(mktemp -d)
+trap 'rm -rf "$OUT"' EXIT
+
+if command -v docker >/dev/null && docker info >/dev/null 2>&1; then
+    ENGINE=docker
+else
+    ENGINE=podman
+    if ! command -v podman >/dev/null || ! command -v debootstrap >/dev/null; then
+        apt-get install -y -qq podman runc debootstrap >/dev/null
+    fi
+    # This sandbox has no CAP_SYS_RESOURCE and hybrid cgroups.
+    export CONTAINERS_CONF=${CONTAINERS_CONF:-$PWD/scripts/containers.conf}
+    if ! podman image exists localhost/debian:bookworm; then
+        MIRROR=$(awk '/^URIs:/ {print $2; exit}' /etc/apt/sources.list.d/debian.sources 2>/dev/null \
+                 || true)
+        ROOTFS=$(mktemp -d)
+        debootstrap --variant=minbase bookworm "$ROOTFS" "${MIRROR:-http://deb.debian.org/debian}" \
+            >/dev/null
+        tar -C "$ROOTFS" -c . | podman import - localhost/debian:bookworm >/dev/null
+        rm -rf "$ROOTFS"
+    fi
+fi
+
+echo "container: building $IMAGE with $ENGINE"
+$ENGINE build -q -t "$IMAGE" . >/dev/null
+echo "container: running the default command"
+$ENGINE run --rm -v "$OUT:/results" "$IMAGE" | tee "$OUT/stdout.txt"
+grep -q "^oblate *0.750 *5.5495" "$OUT/stdout.txt"
+test -s "$OUT/table1_profiles.png"
+echo "container: OK (Table 1 reproduced, figure written to the mounted folder)"

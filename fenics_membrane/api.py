@@ -15,9 +15,9 @@ from mpi4py import MPI
 
 from . import guesses
 from .scene import InputError, Scene
-from .solver import ShapeSolver
+from .solver import ALL_TERMS, ShapeSolver
 
-PARAMETERS = {"reduced-volume": "reduced_volume", "reduced_volume": "reduced_volume"}
+PARAMETERS = {"reduced-volume": "reduced_volume", "reduced_volume": "reduced_volume", "w": "w"}
 
 
 @dataclass
@@ -125,9 +125,9 @@ def branch(scene: Scene, parameter, start, stop, step, guess="oblate", amplitude
     step / 64), then the branch stops with completed = False. `values` replaces
     the uniform grid by a given list. progress(i, n, result) is called per point.
     """
-    name = PARAMETERS.get(parameter, parameter)
-    if name not in ("reduced_volume",):
+    if parameter not in PARAMETERS:
         raise InputError(f"unknown continuation parameter {parameter!r}")
+    name = PARAMETERS[parameter]
     if values is None:
         if not (step > 0 and math.isfinite(step)):
             raise InputError(f"step must be a positive number, got {step!r}")
@@ -140,7 +140,10 @@ def branch(scene: Scene, parameter, start, stop, step, guess="oblate", amplitude
     min_step = min_step if min_step is not None else (step or abs(values[-1] - values[0])) / 64
 
     first = scene.with_(**{name: values[0]})
-    solver = ShapeSolver(first, comm)
+    terms = set()
+    for v in values:
+        terms |= set(ShapeSolver.terms_of(scene.with_(**{name: v})))
+    solver = ShapeSolver(first, comm, terms=[t for t in ALL_TERMS if t in terms])
     points = []
     res = solve(first, guess, amplitude, comm, solver)
     if progress:

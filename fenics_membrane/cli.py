@@ -19,9 +19,9 @@ class _Parser(argparse.ArgumentParser):
 
 
 def _physics(p, with_volume):
-    if with_volume:
-        p.add_argument("--reduced-volume", type=float, required=True, metavar="X",
-                       help="reduced volume Vhat = 3V / (4 pi R^3) in (0, 1]")
+    p.add_argument("--reduced-volume", type=float, required=with_volume, metavar="X",
+                   help="reduced volume Vhat = 3V / (4 pi R^3) in (0, 1]"
+                   + ("" if with_volume else " (fixed, for --parameter w)"))
     p.add_argument("--w", type=float, default=0.0, help="angular velocity (default 0)")
     p.add_argument("--rho", type=float, default=1.0, help="surface density (default 1)")
     p.add_argument("--c-kappa", type=float, default=1.0, help="bending rigidity (default 1)")
@@ -45,7 +45,7 @@ def parser():
     _physics(s, with_volume=True)
     b = sub.add_parser("branch", help="follow a branch by natural-parameter continuation")
     _physics(b, with_volume=False)
-    b.add_argument("--parameter", choices=["reduced-volume"], default="reduced-volume")
+    b.add_argument("--parameter", choices=["reduced-volume", "w"], default="reduced-volume")
     b.add_argument("--from", dest="start_value", type=float, required=True)
     b.add_argument("--to", dest="stop_value", type=float, required=True)
     b.add_argument("--step", type=float, required=True, help="positive step size")
@@ -83,8 +83,17 @@ def run(argv):
     from mpi4py import MPI
     comm = MPI.COMM_WORLD
     quiet = args.quiet or comm.rank != 0
-    vhat = args.reduced_volume if args.command == "solve" else args.start_value
-    scene = Scene(reduced_volume=vhat, w=args.w, rho=args.rho, c_kappa=args.c_kappa,
+    vhat, w = args.reduced_volume, args.w
+    if args.command == "branch":
+        if args.parameter == "w":
+            if vhat is None:
+                raise InputError("branch --parameter w needs --reduced-volume")
+            w = args.start_value
+        else:
+            if vhat is not None:
+                raise InputError("branch --parameter reduced-volume takes --from, not --reduced-volume")
+            vhat = args.start_value
+    scene = Scene(reduced_volume=vhat, w=w, rho=args.rho, c_kappa=args.c_kappa,
                   area=args.area, cells=args.cells, degree=args.degree)
     guess = api.load_start(args.start) if args.start else args.guess
     if args.command == "solve":
@@ -100,11 +109,12 @@ def run(argv):
             raise InputError(f"--{name.split('_')[0]} must be a finite number")
     if not args.step > 0:
         raise InputError(f"--step must be positive, got {args.step!r}")
-    scene.with_(reduced_volume=args.stop_value)  # validates the target
+    name = "w" if args.parameter == "w" else "reduced_volume"
+    scene.with_(**{name: args.stop_value})  # validates the target
 
     def progress(i, n, res):
         if not quiet and sys.stderr.isatty():
-            print(f"\r point {i + 1}/{n}  Vhat={res.reduced_volume:.6g}  "
+            print(f"\r point {i + 1}/{n}  {args.parameter}={getattr(res, name):.6g}  "
                   f"its={res.newton_iterations}", end="", file=sys.stderr, flush=True)
 
     br = api.branch(scene, args.parameter, args.start_value, args.stop_value, args.step,

@@ -38,6 +38,7 @@ from .scene import Scene
 
 PSI, KAPPA, R = 0, 1, 2
 REALS = ("L", "p0", "p_ext")
+ALL_TERMS = ("psi_relation", "r_relation", "tension", "pressure", "bending", "centrifugal")
 
 # Defaults for the PETSc options database; anything set there (command line,
 # PETSc.Options() in Python) wins.
@@ -69,7 +70,8 @@ class ShapeSolver:
     centrifugal form at w = 0, no bending form at c_kappa = 0.
     """
 
-    def __init__(self, scene: Scene, comm=MPI.COMM_WORLD, options_prefix="", jit=None):
+    def __init__(self, scene: Scene, comm=MPI.COMM_WORLD, options_prefix="", jit=None,
+                 terms=None):
         self.comm = comm
         self._scale(scene)
         self.prefix = options_prefix
@@ -83,7 +85,12 @@ class ShapeSolver:
         self._real_vars = [ufl.variable(k) for k in self._real_consts]
         u = self.unit
         self.w, self.rho, self.c_kappa = c(u.w), c(u.rho), c(u.c_kappa)
-        self.terms = self._terms(scene)
+        # terms: the scene's own, or more (a branch in w that starts at w = 0 needs the
+        # centrifugal term from its first step on).
+        self.terms = self.terms_of(scene) if terms is None else tuple(terms)
+        missing = set(self.terms_of(scene)) - set(self.terms)
+        if missing or set(self.terms) - set(ALL_TERMS):
+            raise ValueError(f"terms {self.terms} do not fit the scene (missing {missing})")
         self._build_forms(jit)
         self._build_layout()
         self._build_snes()
@@ -98,14 +105,10 @@ class ShapeSolver:
     # -- forms ------------------------------------------------------------------------
 
     @staticmethod
-    def _terms(scene):
-        """The names of the residual terms this scene needs."""
-        terms = ["psi_relation", "r_relation", "tension", "pressure"]
-        if scene.c_kappa != 0:
-            terms.append("bending")
-        if scene.w != 0:
-            terms.append("centrifugal")
-        return tuple(terms)
+    def terms_of(scene):
+        """The names of the residual terms this scene needs, in ALL_TERMS order."""
+        need = {"bending": scene.c_kappa != 0, "centrifugal": scene.w != 0}
+        return tuple(t for t in ALL_TERMS if need.get(t, True))
 
     def _build_forms(self, jit):
         psi, kappa, r = ufl.split(self.u)
@@ -244,7 +247,7 @@ class ShapeSolver:
 
     def set_parameters(self, scene: Scene):
         """Change parameter values; the structure (terms, mesh, degree) must match."""
-        if self._terms(scene) != self.terms or (scene.cells, scene.degree) != (
+        if not set(self.terms_of(scene)) <= set(self.terms) or (scene.cells, scene.degree) != (
                 self.scene.cells, self.scene.degree):
             raise ValueError("scene needs a different discrete problem; build a new ShapeSolver")
         self._scale(scene)

@@ -1,8 +1,9 @@
 # fenics-membrane on Debian's FEniCSx (dolfinx 0.5.2 on bookworm; trixie works the same).
-#   docker build -t fenics-membrane .
+#   docker build -t fenics-membrane .                       (--build-arg DEBIAN=trixie for 0.9.0)
 #   docker run --rm -v "$PWD/results:/results" fenics-membrane
 # The default command reproduces Table 1 and writes its figure to /results.
-FROM debian:bookworm
+ARG DEBIAN=bookworm
+FROM debian:${DEBIAN}
 
 RUN apt-get update \
  && DEBIAN_FRONTEND=noninteractive apt-get install -y python3-dolfinx python3-matplotlib \
@@ -12,7 +13,8 @@ RUN apt-get update \
 ENV OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 OMPI_MCA_btl=self,vader
 WORKDIR /opt/fenics-membrane
 COPY . .
-RUN python3 -m pip install --no-deps --no-build-isolation --break-system-packages . \
+RUN python3 -m pip install --root-user-action=ignore --no-deps --no-build-isolation \
+        --break-system-packages . \
  && cd / && fenics-membrane solve --reduced-volume 0.75 --cells 16 > /dev/null
 
 VOLUME /results

@@ -2,9 +2,11 @@
 # Build the image and run its default command (the Table 1 demo), then check the output.
 # Uses docker when a Docker engine answers, else podman (with a locally made base image,
 # since there may be no Docker Hub; see shared/notes/environment.md).
+#   bash scripts/container.sh [bookworm|trixie]   (default bookworm: dolfinx 0.5.2; trixie: 0.9.0)
 set -euo pipefail
 cd "$(dirname "$0")/.."
-IMAGE=fenics-membrane
+DEBIAN=${1:-bookworm}
+IMAGE=fenics-membrane:$DEBIAN
 OUT=$(mktemp -d)
 trap 'rm -rf "$OUT"' EXIT
 
@@ -17,19 +19,19 @@ else
     fi
     # This sandbox has no CAP_SYS_RESOURCE and hybrid cgroups.
     export CONTAINERS_CONF=${CONTAINERS_CONF:-$PWD/scripts/containers.conf}
-    if ! podman image exists localhost/debian:bookworm; then
+    if ! podman image exists localhost/debian:$DEBIAN; then
         MIRROR=$(awk '/^URIs:/ {print $2; exit}' /etc/apt/sources.list.d/debian.sources 2>/dev/null \
                  || true)
         ROOTFS=$(mktemp -d)
-        debootstrap --variant=minbase bookworm "$ROOTFS" "${MIRROR:-http://deb.debian.org/debian}" \
+        debootstrap --variant=minbase "$DEBIAN" "$ROOTFS" "${MIRROR:-http://deb.debian.org/debian}" \
             >/dev/null
-        tar -C "$ROOTFS" -c . | podman import - localhost/debian:bookworm >/dev/null
+        tar -C "$ROOTFS" -c . | podman import - localhost/debian:$DEBIAN >/dev/null
         rm -rf "$ROOTFS"
     fi
 fi
 
 echo "container: building $IMAGE with $ENGINE"
-$ENGINE build -q -t "$IMAGE" . >/dev/null
+$ENGINE build -q --build-arg DEBIAN="$DEBIAN" -t "$IMAGE" . >/dev/null
 echo "container: running the default command"
 $ENGINE run --rm -v "$OUT:/results" "$IMAGE" | tee "$OUT/stdout.txt"
 grep -q "^oblate *0.750 *5.5495" "$OUT/stdout.txt"

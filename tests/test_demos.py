@@ -17,3 +17,14 @@ def test_demo_table1(tmp_path):
         assert abs(float(row[2]) - p0) < 0.01 * abs(p0)  # coarse mesh: 1%
         assert float(row[3]) == p0
     assert (tmp_path / "table1_profiles.png").stat().st_size > 10_000
+
+
+def test_demo_fig4_rotation(tmp_path):
+    p = subprocess.run([sys.executable, str(ROOT / "demos/demo_fig4_rotation.py"), "--cells", "24",
+                        "--out", str(tmp_path)], capture_output=True, text=True, timeout=600)
+    assert p.returncode == 0, p.stderr
+    rows = {float(r.split()[0]): r.split() for r in p.stdout.splitlines()[2:] if r[:5].strip().isdigit()}
+    t = TABLES["fig4_disc_w_sweep"]
+    assert sorted(rows) == sorted(t["w"])
+    assert abs(float(rows[128][1]) - t["p0"][-1]) < 0.01 * abs(t["p0"][-1])
+    assert (tmp_path / "fig4_profiles.png").stat().st_size > 10_000

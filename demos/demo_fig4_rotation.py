@@ -1,0 +1,81 @@
+# # Fig. 4 of the paper: a rotating disc-shaped vesicle
+#
+# This demo follows the oblate-biconcave ("disc") shape at reduced volume
+# Vhat = 0.51 as its angular velocity w grows from 0 to 128 (c_kappa = 1, rho = 1,
+# A = 4 pi), and prints p0 and p_ext beside the paper's Fig. 4 table. It shows
+# natural-parameter continuation in w, and how rotation enters the shape equation:
+# the centrifugal term
+#
+# $$ -\rho w^2 r \left( \frac{r \psi_s}{2} + \frac{3}{2}\sin\psi \right) $$
+#
+# joins the bending, tension and pressure terms (forms.centrifugal). At large w
+# the bending term becomes a singular perturbation, the surface tension p0 becomes
+# strongly negative, and the shape flattens into a disc with thin boundary layers.
+
+import argparse
+import json
+import pathlib
+import sys
+
+import numpy as np
+
+root = pathlib.Path(__file__).resolve().parent.parent
+sys.path.insert(0, str(root))  # run from a checkout, installed or not
+
+from fenics_membrane import Scene, branch  # noqa: E402
+
+parser = argparse.ArgumentParser(description="Fig. 4: the disc branch continued in w")
+parser.add_argument("--cells", type=int, default=64)
+parser.add_argument("--degree", type=int, default=4)
+parser.add_argument("--out", default="results", help="folder for the figure")
+args = parser.parse_args()
+
+table = {t["name"]: t for t in json.loads(
+    (root / "tests/data/paper_tables.json").read_text())["tables"]}["fig4_disc_w_sweep"]
+
+# First the shape at rest: the oblate branch from Vhat = 0.95 down to 0.51.
+
+scene = Scene(cells=args.cells, degree=args.degree)
+rest = branch(scene, "reduced_volume", 0.95, 0.51, 0.04, guess="oblate")
+if not rest.completed:
+    raise SystemExit("the oblate branch did not reach Vhat = 0.51")
+
+# Then the same shape spun up, w = 0, 4, ..., 128, each solve started from the last.
+# The branch compiles the centrifugal term once, although it starts at w = 0.
+
+spin = branch(scene.with_(reduced_volume=0.51), "w", 0, 128, 4, guess=rest.points[-1],
+              values=sorted(set(np.arange(0, 129, 4.0)) | set(table["w"])))
+if not spin.completed:
+    raise SystemExit(f"the w branch stopped at w = {spin.points[-1].w}")
+at = {p.w: p for p in spin.points}
+
+print(f"Fig. 4, Vhat = 0.51, c_kappa = 1 (P{args.degree}, {args.cells} cells)")
+print(f"{'w':>5} {'p0':>16} {'paper':>8} {'p_ext':>14} {'paper':>7} {'its':>4}")
+for w, p0, pe in zip(table["w"], table["p0"], table["p_ext"]):
+    p = at[w]
+    print(f"{w:5g} {p.p0:16.8f} {p0:8g} {p.p_ext:14.8f} {pe:7g} {p.newton_iterations:4d}")
+
+# The profiles at a few w, with equal axes.
+
+try:
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+except ImportError:
+    raise SystemExit(0)
+
+fig, ax = plt.subplots(figsize=(8, 3.5))
+for w in (0, 8, 32, 128):
+    r, z = np.array(at[w].profile["r"]), np.array(at[w].profile["z"])
+    line, = ax.plot(r, z, label=f"w = {w:g}")
+    ax.plot(-r, z, color=line.get_color())
+ax.set_aspect("equal")
+ax.set_xlabel("r")
+ax.set_ylabel("z")
+ax.set_title("Vhat = 0.51, disc branch under rotation")
+ax.legend(fontsize="small", loc="upper left", bbox_to_anchor=(1.0, 1.0))
+out = pathlib.Path(args.out)
+out.mkdir(parents=True, exist_ok=True)
+fig.tight_layout()
+fig.savefig(out / "fig4_profiles.png", dpi=150)
+print(f"wrote {out / 'fig4_profiles.png'}")

@@ -43,13 +43,15 @@ class Result:
     degree: int
     ranks: int
     solve_seconds: float
+    angular_momentum: float = None
+    fixed: list = field(default_factory=list)
     terms: list = field(default_factory=list)
     profile: dict = field(default_factory=dict)
 
     def summary(self):
         state = "converged" if self.converged else "NOT CONVERGED"
         return (f"{state} ({self.reason}, {self.newton_iterations} its): Vhat={self.reduced_volume:.6g} "
-                f"w={self.w:g} p0={self.p0:.10g} p_ext={self.p_ext:.10g} L={self.length:.10g} "
+                f"w={self.w:.10g} p0={self.p0:.10g} p_ext={self.p_ext:.10g} L={self.length:.10g} "
                 f"H={self.bending_energy:.8g} closure={self.closure_residual:.1e} "
                 f"[P{self.degree}, {self.cells} cells, {self.ranks} rank(s), {self.solve_seconds:.3f} s]")
 
@@ -58,7 +60,7 @@ class Result:
 
     def guess(self):
         """This solution as an initial guess for another mesh, degree or parameter."""
-        return guesses.from_profile(self.profile, self.length, self.p0, self.p_ext)
+        return guesses.from_profile(self.profile, self.length, self.p0, self.p_ext, self.w)
 
     @classmethod
     def from_dict(cls, d):
@@ -87,12 +89,16 @@ def result_of(solver: ShapeSolver, converged, reason, its, seconds):
     area, volume = solver.area_volume()
     prof = solver.profile()
     reals = solver.reals
+    inertia = solver.moment_of_inertia()
+    fixed = ["area", "reduced_volume" if s.p_ext is None else "p_ext",
+             "w" if s.angular_momentum is None else "angular_momentum"]
     return Result(
         converged=bool(converged), reason=reason, newton_iterations=int(its),
         p0=reals["p0"], p_ext=reals["p_ext"], length=reals["L"],
         reduced_volume=3 * volume / (4 * math.pi * (area / (4 * math.pi)) ** 1.5),
-        area=area, volume=volume, w=s.w, rho=s.rho, c_kappa=s.c_kappa,
-        bending_energy=solver.bending_energy(), moment_of_inertia=solver.moment_of_inertia(),
+        area=area, volume=volume, w=reals["w"], rho=s.rho, c_kappa=s.c_kappa,
+        bending_energy=solver.bending_energy(), moment_of_inertia=inertia,
+        angular_momentum=reals["w"] * inertia, fixed=fixed,
         closure_residual=solver.closure_residual(),
         cells=s.cells, degree=s.degree, ranks=solver.comm.size, solve_seconds=seconds,
         terms=list(solver.terms),
@@ -111,9 +117,23 @@ def initial_guess(scene, guess="oblate", amplitude=0.1):
 def solve(scene: Scene, guess="oblate", amplitude=0.1, comm=MPI.COMM_WORLD, solver=None):
     """Solve one scene from a guess ('oblate', 'prolate', 'sphere-s2', a Result or a dict)."""
     solver = solver or ShapeSolver(scene, comm)
+    its = seconds = 0
+    if scene.p_ext is not None and isinstance(guess, str):
+        # A given pressure has several shapes, and Newton from a bare spheroid finds
+        # any of them: first solve at the guess's reduced volume, then release the
+        # volume and fix the pressure.
+        solver.set_parameters(scene.with_(p_ext=None))
+        solver.set_guess(initial_guess(scene, guess, amplitude))
+        converged, reason, its, seconds = solver.solve()
+        if not converged:
+            return result_of(solver, converged, f"{reason} (at the guess's reduced volume)",
+                             its, seconds)
+    else:
+        solver.set_parameters(scene)
+        solver.set_guess(initial_guess(scene, guess, amplitude))
     solver.set_parameters(scene)
-    solver.set_guess(initial_guess(scene, guess, amplitude))
-    return result_of(solver, *solver.solve())
+    converged, reason, more, more_seconds = solver.solve()
+    return result_of(solver, converged, reason, its + more, seconds + more_seconds)
 
 
 def branch(scene: Scene, parameter, start, stop, step, guess="oblate", amplitude=0.1,

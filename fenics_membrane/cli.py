@@ -19,9 +19,14 @@ class _Parser(argparse.ArgumentParser):
 
 
 def _physics(p, with_volume):
-    p.add_argument("--reduced-volume", type=float, required=with_volume, metavar="X",
+    p.add_argument("--reduced-volume", type=float, metavar="X",
                    help="reduced volume Vhat = 3V / (4 pi R^3) in (0, 1]"
-                   + ("" if with_volume else " (fixed, for --parameter w)"))
+                   + (" (with --p-ext: the starting shape's)" if with_volume
+                      else " (fixed, for --parameter w)"))
+    p.add_argument("--p-ext", type=float, metavar="P",
+                   help="given osmotic pressure, in place of the volume")
+    p.add_argument("--angular-momentum", type=float, metavar="J",
+                   help="given angular momentum J = w I; w becomes an unknown (--w: its guess)")
     p.add_argument("--w", type=float, default=0.0, help="angular velocity (default 0)")
     p.add_argument("--rho", type=float, default=1.0, help="surface density (default 1)")
     p.add_argument("--c-kappa", type=float, default=1.0, help="bending rigidity (default 1)")
@@ -84,7 +89,15 @@ def run(argv):
     comm = MPI.COMM_WORLD
     quiet = args.quiet or comm.rank != 0
     vhat, w = args.reduced_volume, args.w
+    if args.command == "solve" and vhat is None:
+        if args.p_ext is None:
+            raise InputError("solve needs --reduced-volume (or --p-ext)")
+        vhat = 0.9
     if args.command == "branch":
+        if args.parameter == "w" and args.angular_momentum is not None:
+            raise InputError("branch --parameter w cannot take --angular-momentum (w is then an unknown)")
+        if args.parameter == "reduced-volume" and args.p_ext is not None:
+            raise InputError("branch --parameter reduced-volume cannot take --p-ext (it fixes the volume)")
         if args.parameter == "w":
             if vhat is None:
                 raise InputError("branch --parameter w needs --reduced-volume")
@@ -94,7 +107,8 @@ def run(argv):
                 raise InputError("branch --parameter reduced-volume takes --from, not --reduced-volume")
             vhat = args.start_value
     scene = Scene(reduced_volume=vhat, w=w, rho=args.rho, c_kappa=args.c_kappa,
-                  area=args.area, cells=args.cells, degree=args.degree)
+                  area=args.area, cells=args.cells, degree=args.degree, p_ext=args.p_ext,
+                  angular_momentum=args.angular_momentum)
     guess = api.load_start(args.start) if args.start else args.guess
     if args.command == "solve":
         res = api.solve(scene, guess, args.guess_amplitude, comm)

@@ -116,7 +116,7 @@ def sphere_s2(amplitude, area, n=SAMPLES):
     return to_area(from_parametric(th, r, z, dr, dz, ddr, ddz), area)
 
 
-def from_profile(profile, length, p0=None, p_ext=None):
+def from_profile(profile, length, p0=None, p_ext=None, w=None):
     """A guess from a solution's profile {s, psi, kappa, r} (any mesh or degree)."""
     s = np.asarray(profile["s"], dtype=float)
     g = {"t": s / s[-1], "L": float(length)}
@@ -126,6 +126,8 @@ def from_profile(profile, length, p0=None, p_ext=None):
         g["p0"] = float(p0)
     if p_ext is not None:
         g["p_ext"] = float(p_ext)
+    if w is not None:
+        g["w"] = float(w)
     return g
 
 

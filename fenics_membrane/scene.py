@@ -20,6 +20,10 @@ class Scene:
     area: the membrane's area A (the paper uses 4 pi).
     cells, degree: the 1D mesh in scaled arc length and the Lagrange degree of
     psi, kappa and r. P2 on 256 cells gives p0 to about 1e-8 on moderate shapes.
+
+    Variants: p_ext given fixes the pressure in place of the volume (reduced_volume
+    then only shapes the initial guess); angular_momentum given fixes J = w I with
+    I = rho int r^2 dA, and w becomes an unknown (w is then its initial guess).
     """
 
     reduced_volume: float = 0.75
@@ -29,6 +33,8 @@ class Scene:
     area: float = FOUR_PI
     cells: int = 256
     degree: int = 2
+    p_ext: float = None
+    angular_momentum: float = None
 
     def __post_init__(self):
         def finite(name):
@@ -38,6 +44,9 @@ class Scene:
 
         for name in ("reduced_volume", "w", "rho", "c_kappa", "area"):
             finite(name)
+        for name in ("p_ext", "angular_momentum"):
+            if getattr(self, name) is not None:
+                finite(name)
         if not 0 < self.reduced_volume <= 1:
             raise InputError(f"reduced-volume must lie in (0, 1], got {self.reduced_volume!r}")
         if self.area <= 0:

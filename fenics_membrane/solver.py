@@ -1,13 +1,15 @@
 """The bordered nonlinear system for (psi, kappa, r; L, p0, p_ext) and its PETSc SNES.
 
 Unknowns: the mixed P_k field u = (psi, kappa, r) on a 1D mesh of [0, 1] in scaled
-arc length, and three reals theta = (L, p0, p_ext). dolfinx has no Real space, so
+arc length, and four reals theta = (L, p0, p_ext, w). dolfinx has no Real space, so
 the reals are appended to dolfinx's global numbering: every rank owns its dolfinx
-dofs as numbered by dolfinx, and the last rank also owns the three reals. The
-Jacobian
+dofs as numbered by dolfinx, and the last rank also owns the reals. The Jacobian
 
     [ dF/du   dF/dtheta ]      rows: field equations (E1, E3, E2) and
-    [ dg/du   dg/dtheta ]            g = (turning - pi, area - A, volume - V)
+    [ dg/du   dg/dtheta ]            g = (turning - pi, area - A, volume - V, w - w0)
+
+The last two constraints have variants: p_ext - p0_ext in place of the volume (a
+given pressure), and w I - J in place of w - w0 (a given angular momentum, w unknown).
 
 is one AIJ matrix, filled from forms compiled once: dF/du by ufl.derivative, the
 columns dF/dtheta and the corner dg/dtheta by ufl.diff with respect to the
@@ -37,7 +39,8 @@ from . import compat
 from .scene import Scene
 
 PSI, KAPPA, R = 0, 1, 2
-REALS = ("L", "p0", "p_ext")
+REALS = ("L", "p0", "p_ext", "w")
+NR = len(REALS)
 ALL_TERMS = ("psi_relation", "r_relation", "tension", "pressure", "bending", "centrifugal")
 
 # Defaults for the PETSc options database; anything set there (command line,
@@ -46,12 +49,18 @@ DEFAULT_OPTIONS = {
     "snes_type": "newtonls",
     "snes_linesearch_type": "bt",
     "snes_rtol": 1e-12,
-    "snes_atol": 1e-11,
     "snes_stol": 1e-16,
     "snes_max_it": 50,
     "ksp_type": "preonly",
     "pc_type": "lu",
 }
+
+
+# Absolute tolerance of the residual, relative to the size of its terms: the tension
+# and centrifugal terms scale with |p0| and w^2 (at the unit scale), and at w = 128
+# (p0 = -16775) round-off alone leaves residuals of 1e-11. -snes_atol, when given,
+# is used as it is.
+ATOL = 1e-11
 
 
 def _reason_name(reason):
@@ -81,10 +90,9 @@ class ShapeSolver:
 
         c = lambda v: fem.Constant(self.msh, PETSc.ScalarType(v))  # noqa: E731
         # The reals, each wrapped once in a ufl.variable so that ufl.diff finds it.
-        self._real_consts = [c(1.0), c(0.0), c(0.0)]
+        self._real_consts = [c(1.0), c(0.0), c(0.0), c(self.unit.w)]
         self._real_vars = [ufl.variable(k) for k in self._real_consts]
-        u = self.unit
-        self.w, self.rho, self.c_kappa = c(u.w), c(u.rho), c(u.c_kappa)
+        self.rho, self.c_kappa = c(self.unit.rho), c(self.unit.c_kappa)
         # terms: the scene's own, or more (a branch in w that starts at w = 0 needs the
         # centrifugal term from its first step on).
         self.terms = self.terms_of(scene) if terms is None else tuple(terms)
@@ -100,20 +108,26 @@ class ShapeSolver:
         """Record the scene and its unit-scale twin (area 4 pi, w -> R^2 w)."""
         self.scene = scene
         self.R = scene.radius
-        self.unit = scene.with_(area=4 * math.pi, w=scene.w * self.R**2)
+        R = self.R
+        self.unit = scene.with_(
+            area=4 * math.pi, w=scene.w * R**2,
+            p_ext=None if scene.p_ext is None else scene.p_ext * R**3,
+            angular_momentum=None if scene.angular_momentum is None
+            else scene.angular_momentum / R**2)
 
     # -- forms ------------------------------------------------------------------------
 
     @staticmethod
     def terms_of(scene):
         """The names of the residual terms this scene needs, in ALL_TERMS order."""
-        need = {"bending": scene.c_kappa != 0, "centrifugal": scene.w != 0}
+        rotating = scene.w != 0 if scene.angular_momentum is None else scene.angular_momentum != 0
+        need = {"bending": scene.c_kappa != 0, "centrifugal": rotating}
         return tuple(t for t in ALL_TERMS if need.get(t, True))
 
     def _build_forms(self, jit):
         psi, kappa, r = ufl.split(self.u)
         chi, xi, eta = ufl.TestFunctions(self.W)
-        L, p0, p_ext = self._real_vars
+        L, p0, p_ext, w = self._real_vars
         dx = ufl.dx
         term = {
             "psi_relation": lambda: forms.psi_relation(psi, kappa, r, chi, L, dx),
@@ -121,10 +135,11 @@ class ShapeSolver:
             "tension": lambda: forms.tension(kappa, r, xi, p0, L, dx),
             "pressure": lambda: forms.pressure(r, xi, p_ext, L, dx),
             "bending": lambda: forms.bending(psi, kappa, r, xi, L, self.c_kappa, dx),
-            "centrifugal": lambda: forms.centrifugal(psi, r, xi, self.rho, self.w, L, dx),
+            "centrifugal": lambda: forms.centrifugal(psi, r, xi, self.rho, w, L, dx),
         }
         F = sum(term[name]() for name in self.terms)
-        g = [forms.turning(psi, L, dx), forms.area(r, L, dx), forms.volume(psi, r, L, dx)]
+        g = [forms.turning(psi, L, dx), forms.area(r, L, dx), forms.volume(psi, r, L, dx),
+             forms.moment_of_inertia(r, self.rho, L, dx)]
 
         def compiled(a):
             a = expand_derivatives(a)
@@ -138,7 +153,7 @@ class ShapeSolver:
         self.g_rows = [compiled(ufl.derivative(gi, self.u, ufl.TestFunction(self.W))) for gi in g]
         self.g_corner = [[compiled(ufl.diff(gi, v)) for v in self._real_vars] for gi in g]
         self.energy_form = compiled(forms.bending_energy(psi, kappa, r, L, self.c_kappa, dx))
-        self.inertia_form = compiled(forms.moment_of_inertia(r, self.rho, L, dx))
+        self.inertia_form = self.g_forms[3]
         self.n_forms = 3 + sum(f is not None for f in self.F_cols + self.g_rows
                                + sum(self.g_corner, []))
 
@@ -152,9 +167,9 @@ class ShapeSolver:
         self.n_fields = imap.size_global * bs
         self.first = imap.local_range[0] * bs
         self.is_last = comm.rank == comm.size - 1
-        self.n_local = self.n_owned + (3 if self.is_last else 0)
-        self.n_global = self.n_fields + 3
-        self.real_rows = np.arange(self.n_fields, self.n_fields + 3, dtype=PETSc.IntType)
+        self.n_local = self.n_owned + (NR if self.is_last else 0)
+        self.n_global = self.n_fields + NR
+        self.real_rows = np.arange(self.n_fields, self.n_fields + NR, dtype=PETSc.IntType)
         self.owned_cols = np.arange(self.first, self.first + self.n_owned, dtype=PETSc.IntType)
 
         # Strong conditions psi(0) = 0 and r(0) = 0 are identity rows. At the far pole,
@@ -180,23 +195,23 @@ class ShapeSolver:
         self._unit_rows = list(zip(self.bc_local, self.bc_local)) + list(zip(self.end_kappa,
                                                                             self.end_r))
 
-        # The field Jacobian's sparsity, with three more columns for the reals per row.
+        # The field Jacobian's sparsity, with NR more columns for the reals per row.
         self.A00 = fem.petsc.create_matrix(self.J_form)
         fem.petsc.assemble_matrix(self.A00, self.J_form)
         self.A00.assemble()
         ai, aj, _ = self.A00.getValuesCSR()
         counts = np.diff(ai)
         rows_of = np.repeat(np.arange(self.n_owned), counts)
-        self._pos_a = np.arange(len(aj)) + 3 * rows_of
-        ptr = (ai + 3 * np.arange(self.n_owned + 1)).astype(PETSc.IntType)
-        self._pos_c = ptr[1:, None] - 3 + np.arange(3)[None, :]  # (n_owned, 3)
+        self._pos_a = np.arange(len(aj)) + NR * rows_of
+        ptr = (ai + NR * np.arange(self.n_owned + 1)).astype(PETSc.IntType)
+        self._pos_c = ptr[1:, None] - NR + np.arange(NR)[None, :]  # (n_owned, NR)
         cols = np.empty(ptr[-1], dtype=PETSc.IntType)
         cols[self._pos_a] = aj
         cols[self._pos_c] = self.real_rows[None, :]
         self._cols = cols
-        # setValuesCSR fills the rank's rows from its first; on the last rank the three
-        # real rows follow, empty here (they are set by setValues from every rank).
-        self._csr_ptr = np.concatenate([ptr, np.full(3 if self.is_last else 0, ptr[-1])]
+        # setValuesCSR fills the rank's rows from its first; on the last rank the real
+        # rows follow, empty here (they are set by setValues from every rank).
+        self._csr_ptr = np.concatenate([ptr, np.full(NR if self.is_last else 0, ptr[-1])]
                                        ).astype(PETSc.IntType)
         self._vals = np.zeros(len(cols), dtype=PETSc.ScalarType)
         # Replaced rows (the strong conditions and r(1) = 0) become unit rows.
@@ -211,8 +226,9 @@ class ShapeSolver:
         d_nnz = np.asarray(d_nnz, dtype=PETSc.IntType)[: self.n_owned]
         o_nnz = (ncols - d_nnz).astype(PETSc.IntType)
         if self.is_last:
-            d_nnz = np.concatenate([d_nnz, np.full(3, self.n_local, PETSc.IntType)])
-            o_nnz = np.concatenate([o_nnz, np.full(3, self.n_global - self.n_local, PETSc.IntType)])
+            d_nnz = np.concatenate([d_nnz, np.full(NR, self.n_local, PETSc.IntType)])
+            o_nnz = np.concatenate([o_nnz, np.full(NR, self.n_global - self.n_local,
+                                                   PETSc.IntType)])
         self.J = PETSc.Mat().createAIJ(((self.n_local, self.n_global), (self.n_local, self.n_global)),
                                        nnz=(d_nnz, o_nnz), comm=comm)
         self.J.setOption(PETSc.Mat.Option.NEW_NONZERO_ALLOCATION_ERR, False)
@@ -241,9 +257,10 @@ class ShapeSolver:
 
     @property
     def reals(self):
-        """L, p0, p_ext in the scene's units."""
-        L, p0, p_ext = (float(k.value) for k in self._real_consts)
-        return {"L": L * self.R, "p0": p0 / self.R**2, "p_ext": p_ext / self.R**3}
+        """L, p0, p_ext, w in the scene's units."""
+        L, p0, p_ext, w = (float(k.value) for k in self._real_consts)
+        return {"L": L * self.R, "p0": p0 / self.R**2, "p_ext": p_ext / self.R**3,
+                "w": w / self.R**2}
 
     def set_parameters(self, scene: Scene):
         """Change parameter values; the structure (terms, mesh, degree) must match."""
@@ -251,8 +268,13 @@ class ShapeSolver:
                 self.scene.cells, self.scene.degree):
             raise ValueError("scene needs a different discrete problem; build a new ShapeSolver")
         self._scale(scene)
-        u = self.unit
-        self.w.value, self.rho.value, self.c_kappa.value = u.w, u.rho, u.c_kappa
+        self.rho.value, self.c_kappa.value = self.unit.rho, self.unit.c_kappa
+        # Given values start where they are prescribed, so that the first residual is
+        # the field's response to the change (continuation steps).
+        if scene.angular_momentum is None:
+            self._real_consts[3].value = self.unit.w
+        if scene.p_ext is not None:
+            self._real_consts[2].value = self.unit.p_ext
 
     def state(self):
         """A copy of the current unknowns (for continuation)."""
@@ -274,6 +296,8 @@ class ShapeSolver:
         self.u.x.array[self.bc_local] = 0.0
         compat.scatter_forward(self.u)
         self._real_consts[0].value = guess["L"] / self.R
+        free_w = self.scene.angular_momentum is not None and "w" in guess
+        self._real_consts[3].value = (guess["w"] if free_w else self.scene.w) * self.R**2
         if "p0" in guess and "p_ext" in guess:
             self._real_consts[1].value = guess["p0"] * self.R**2
             self._real_consts[2].value = guess["p_ext"] * self.R**3
@@ -292,7 +316,8 @@ class ShapeSolver:
         """
         s = self.unit
         ratio = -2 * s.area / (3 * s.volume)
-        rot = -2 * s.w**2 * self._scalar(self.inertia_form) / (3 * s.volume)
+        w = float(self._real_consts[3].value)
+        rot = -2 * w**2 * self._scalar(self.inertia_form) / (3 * s.volume)
         if s.c_kappa > 0:
             p0 = 6 * s.c_kappa
         else:
@@ -302,6 +327,8 @@ class ShapeSolver:
             keep = np.setdiff1d(np.arange(self.n_owned), self.bc_local)
             f0, d = f0[keep], d[keep]
             p0 = -self.comm.allreduce(d @ f0) / self.comm.allreduce(d @ d)
+        if s.p_ext is not None:  # a given pressure: p0 from the virial identity
+            p0 = (s.p_ext - rot) / ratio
         self._real_consts[1].value = p0
         self._real_consts[2].value = ratio * p0 + rot
 
@@ -318,12 +345,36 @@ class ShapeSolver:
     def _scalar(self, f):
         return 0.0 if f is None else self.comm.allreduce(fem.assemble_scalar(f), op=MPI.SUM)
 
+    def _constraints(self, rows=False):
+        """The values g (at the unit scale) and, with rows, their derivative rows.
+
+        Returns g, or (g, rows of dg/du on the owned dofs, corner dg/dtheta).
+        """
+        u = self.unit
+        funcs = np.array([self._scalar(f) for f in self.g_forms])
+        L, p0, p_ext, w = (float(k.value) for k in self._real_consts)
+        g = funcs - [math.pi, u.area, u.volume, 0.0]
+        if rows:
+            drow = np.array([self._assemble_owned(f) for f in self.g_rows])
+            corner = np.array([[self._scalar(f) for f in row] for row in self.g_corner])
+        if u.p_ext is not None:  # a given pressure in place of the volume
+            g[2] = p_ext - u.p_ext
+            if rows:
+                drow[2], corner[2] = 0.0, [0, 0, 1, 0]
+        if u.angular_momentum is None:  # a given w
+            g[3] = w - u.w
+            if rows:
+                drow[3], corner[3] = 0.0, [0, 0, 0, 1]
+        else:  # a given angular momentum J = w I, w unknown
+            g[3] = w * funcs[3] - u.angular_momentum
+            if rows:
+                drow[3] *= w
+                corner[3] = [w * corner[3][0], 0, 0, funcs[3]]
+        return (g, drow, corner) if rows else g
+
     def constraint_values(self):
-        """turning - pi, area - A, volume - V at the unit scale."""
-        s = self.unit
-        return np.array([self._scalar(self.g_forms[0]) - math.pi,
-                         self._scalar(self.g_forms[1]) - s.area,
-                         self._scalar(self.g_forms[2]) - s.volume])
+        """turning - pi, area - A, volume - V (or p_ext - given), w - given (or w I - J)."""
+        return self._constraints()
 
     def _residual(self, snes, X, F):
         self._set_from(X)
@@ -349,9 +400,8 @@ class ShapeSolver:
             vals[span] = 0.0
             vals[pos] = 1.0
         P.setValuesCSR(self._csr_ptr, self._cols, vals, addv=PETSc.InsertMode.INSERT)
-        rows = np.array([self._assemble_owned(f) for f in self.g_rows])
+        _, rows, corner = self._constraints(rows=True)
         P.setValues(self.real_rows, self.owned_cols, rows, addv=PETSc.InsertMode.INSERT)
-        corner = np.array([[self._scalar(f) for f in row] for row in self.g_corner])
         if self.is_last:
             P.setValues(self.real_rows, self.real_rows, corner, addv=PETSc.InsertMode.INSERT)
         P.assemble()
@@ -362,6 +412,7 @@ class ShapeSolver:
 
     def _build_snes(self):
         opts = PETSc.Options()
+        self._scaled_atol = not opts.hasName(self.prefix + "snes_atol")
         for key, val in DEFAULT_OPTIONS.items():
             if not opts.hasName(self.prefix + key):
                 opts[self.prefix + key] = val
@@ -379,6 +430,10 @@ class ShapeSolver:
     def solve(self):
         """Newton from the current state. Returns (converged, reason, iterations, seconds)."""
         self._get_into(self.X)
+        if self._scaled_atol:
+            L, p0, p_ext, w = (abs(float(k.value)) for k in self._real_consts)
+            scale = max(1.0, p0, p_ext, self.unit.rho * w**2, self.unit.c_kappa)
+            self.snes.setTolerances(atol=ATOL * scale)
         self.comm.Barrier()
         t0 = time.perf_counter()
         self.snes.solve(None, self.X)
@@ -408,8 +463,8 @@ class ShapeSolver:
 
     def area_volume(self):
         """The area and volume of the current shape, in the scene's units."""
-        g = self.constraint_values()
-        return (g[1] + self.unit.area) * self.R**2, (g[2] + self.unit.volume) * self.R**3
+        return (self._scalar(self.g_forms[1]) * self.R**2,
+                self._scalar(self.g_forms[2]) * self.R**3)
 
     def profile(self):
         """The profile at the P_k nodes, gathered on every rank, sorted by arc length.

@@ -69,6 +69,8 @@ def test_not_converged_exits_1_and_says_so(tmp_path):
     (["branch", "--from", "0.9", "--to", "0.8", "--step", "-0.1"], "step"),
     (["branch", "--from", "0.9", "--to", "1.5", "--step", "0.1"], "reduced-volume"),
     (["solve"], "reduced-volume"),
+    (["branch", "--from", "0.9", "--to", "0.8", "--step", "0.1", "--p-ext", "3"], "p-ext"),
+    (["branch", "--parameter", "w", "--from", "0", "--to", "4", "--step", "1"], "reduced-volume"),
 ])
 def test_bad_input_is_one_line_and_exit_2(args, words):
     p = run(*args)
@@ -81,3 +83,20 @@ def test_petsc_options_pass_through():
     p = run("solve", "--reduced-volume", "0.75", "--cells", "16", "-snes_monitor")
     assert p.returncode == 0
     assert "SNES Function norm" in p.stdout
+
+
+def test_variants_in_the_cli(tmp_path):
+    ref = tmp_path / "w.json"
+    assert run("solve", "--reduced-volume", "0.75", "--w", "4", "--cells", "64",
+               "--json", str(ref)).returncode == 0
+    d = json.loads(ref.read_text())
+    assert {"angular_momentum", "moment_of_inertia", "w"} <= d.keys()
+    out = tmp_path / "j.json"
+    p = run("solve", "--reduced-volume", "0.75", "--angular-momentum", str(d["angular_momentum"]),
+            "--w", "3", "--cells", "64", "--json", str(out))
+    assert p.returncode == 0, p.stderr
+    j = json.loads(out.read_text())
+    assert abs(j["w"] - 4) < 1e-9 and j["fixed"][-1] == "angular_momentum"
+    p = run("solve", "--p-ext", str(d["p_ext"]), "--w", "4", "--cells", "64", "--json", str(out))
+    assert p.returncode == 0, p.stderr
+    assert abs(json.loads(out.read_text())["reduced_volume"] - 0.75) < 1e-9

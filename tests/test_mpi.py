@@ -34,6 +34,10 @@ def test_runs_on_two_ranks():
 @pytest.mark.parametrize("scene, guess", [
     (Scene(reduced_volume=0.75), "oblate"),
     (Scene(reduced_volume=0.6, cells=33, degree=3), "prolate"),
+    (Scene(reduced_volume=0.75, w=4.0, cells=40), "oblate"),
+    (Scene(reduced_volume=0.75, angular_momentum=46.0, w=3.0, cells=40), "oblate"),
+    (Scene(reduced_volume=0.75, p_ext=-9.45, w=4.0, cells=40), "oblate"),
+    (Scene(reduced_volume=0.67, w=1.0, c_kappa=0.0, cells=40), "oblate"),
 ])
 def test_solve_matches_serial(scene, guess):
     par = solve(scene, guess, comm=MPI.COMM_WORLD)

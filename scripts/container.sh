@@ -2,7 +2,9 @@
 # Build the image and run its default command (the Table 1 demo), then check the output.
 # Uses docker when a Docker engine answers, else podman (with a locally made base image,
 # since there may be no Docker Hub; see shared/notes/environment.md).
-#   bash scripts/container.sh [bookworm|trixie]   (default bookworm: dolfinx 0.5.2; trixie: 0.9.0)
+#   bash scripts/container.sh [bookworm|trixie] [--tests]
+# (bookworm: dolfinx 0.5.2, the default; trixie: 0.9.0). --tests also runs the README's
+# test command inside the image, serial and on 2 ranks.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 DEBIAN=${1:-bookworm}
@@ -37,3 +39,11 @@ $ENGINE run --rm -v "$OUT:/results" "$IMAGE" | tee "$OUT/stdout.txt"
 grep -q "^oblate *0.750 *5.5495" "$OUT/stdout.txt"
 test -s "$OUT/table1_profiles.png"
 echo "container: OK (Table 1 reproduced, figure written to the mounted folder)"
+if [ "${2:-}" = --tests ]; then
+    echo "container: running the test suite in $IMAGE"
+    $ENGINE run --rm "$IMAGE" bash -c 'python3 -c "import dolfinx; print(\"dolfinx\", dolfinx.__version__)" \
+        && python3 -m pytest -q -m "not mpi" tests \
+        && mpirun -n 2 --allow-run-as-root --oversubscribe python3 -m pytest -q -p no:cacheprovider -m mpi tests' \
+        || { echo "container: TESTS FAILED in $IMAGE" >&2; exit 3; }
+    echo "container: tests passed in $IMAGE"
+fi

@@ -13,7 +13,7 @@ from dataclasses import asdict, dataclass, field
 import numpy as np
 from mpi4py import MPI
 
-from . import guesses
+from . import diagnostics, guesses
 from .scene import InputError, Scene
 from .solver import ALL_TERMS, ShapeSolver
 
@@ -44,6 +44,9 @@ class Result:
     ranks: int
     solve_seconds: float
     angular_momentum: float = None
+    necks: list = field(default_factory=list)
+    self_intersecting: bool = False
+    notes: list = field(default_factory=list)
     fixed: list = field(default_factory=list)
     terms: list = field(default_factory=list)
     profile: dict = field(default_factory=dict)
@@ -83,8 +86,8 @@ class Branch:
         return np.array([getattr(p, key) for p in self.points])
 
 
-def result_of(solver: ShapeSolver, converged, reason, its, seconds):
-    """Collect a Result from the solver's current state."""
+def result_of(solver: ShapeSolver, converged, reason, its, seconds, notes=()):
+    """Collect a Result from the solver's current state, with its shape diagnostics."""
     s = solver.scene
     area, volume = solver.area_volume()
     prof = solver.profile()
@@ -92,7 +95,10 @@ def result_of(solver: ShapeSolver, converged, reason, its, seconds):
     inertia = solver.moment_of_inertia()
     fixed = ["area", "reduced_volume" if s.p_ext is None else "p_ext",
              "w" if s.angular_momentum is None else "angular_momentum"]
+    shape = diagnostics.shape_report(prof, s.radius)
     return Result(
+        necks=shape["necks"], self_intersecting=shape["self_intersecting"],
+        notes=list(notes) + shape["notes"],
         converged=bool(converged), reason=reason, newton_iterations=int(its),
         p0=reals["p0"], p_ext=reals["p_ext"], length=reals["L"],
         reduced_volume=3 * volume / (4 * math.pi * (area / (4 * math.pi)) ** 1.5),
@@ -117,6 +123,8 @@ def initial_guess(scene, guess="oblate", amplitude=0.1):
 def solve(scene: Scene, guess="oblate", amplitude=0.1, comm=MPI.COMM_WORLD, solver=None):
     """Solve one scene from a guess ('oblate', 'prolate', 'sphere-s2', a Result or a dict)."""
     solver = solver or ShapeSolver(scene, comm)
+    if scene.reduced_volume == 1 and scene.p_ext is None:
+        return _sphere(solver, scene)
     its = seconds = 0
     if scene.p_ext is not None and isinstance(guess, str):
         # A given pressure has several shapes, and Newton from a bare spheroid finds
@@ -134,6 +142,29 @@ def solve(scene: Scene, guess="oblate", amplitude=0.1, comm=MPI.COMM_WORLD, solv
     solver.set_parameters(scene)
     converged, reason, more, more_seconds = solver.solve()
     return result_of(solver, converged, reason, its + more, seconds + more_seconds)
+
+
+def _sphere(solver, scene):
+    """Vhat = 1: the sphere is the only admissible shape, and Newton has nothing to do.
+
+    The area and volume constraints have parallel gradients there, so the multipliers
+    are not unique: at w = 0 every p0 with p_ext = -2 p0 / R balances the sphere. We
+    report the branches' limit, p0 = 6 c_kappa / R^2, where the oblate and prolate
+    branches leave the sphere. A rotating sphere is not an equilibrium.
+    """
+    R = scene.radius
+    solver.set_parameters(scene)
+    g = guesses.sphere(scene.area)
+    p0 = 6 * scene.c_kappa / R**2
+    rotating = scene.w != 0 if scene.angular_momentum is None else scene.angular_momentum != 0
+    solver.set_guess(dict(g, p0=p0, p_ext=-2 * p0 / R, w=0.0))
+    if rotating:
+        note = ("Vhat = 1 allows only the sphere, and a rotating sphere is not an "
+                "equilibrium: no solution (take Vhat < 1)")
+        return result_of(solver, False, "NO_EQUILIBRIUM_AT_VHAT_1", 0, 0.0, [note])
+    note = ("Vhat = 1: the sphere; p0 and p_ext are fixed only up to p_ext = -2 p0 / R, "
+            "reported is p0 = 6 c_kappa / R^2, the limit of the oblate and prolate branches")
+    return result_of(solver, True, "SPHERE_AT_VHAT_1", 0, 0.0, [note])
 
 
 def branch(scene: Scene, parameter, start, stop, step, guess="oblate", amplitude=0.1,
@@ -189,6 +220,10 @@ def branch(scene: Scene, parameter, start, stop, step, guess="oblate", amplitude
             else:
                 h /= 2
                 if abs(h) < min_step:
+                    res.notes.insert(0, (
+                        f"continuation stopped: no solution within {abs(2 * h):.3g} of "
+                        f"{name} = {current:.10g} (the last converged point); a fold where "
+                        f"the branch turns back, or the end of the branch"))
                     points.append(res)
                     return Branch(parameter=name, completed=False, points=points)
         if progress:

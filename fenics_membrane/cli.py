@@ -39,6 +39,9 @@ def _physics(p, with_volume):
                    help="start from a solve or branch JSON (its last converged point)")
     p.add_argument("--cells", type=int, default=256, help="cells of the 1D mesh (default 256)")
     p.add_argument("--degree", type=int, default=2, help="Lagrange degree k >= 1 (default 2)")
+    p.add_argument("--grading", type=float, default=0.0, metavar="A",
+                   help="mesh grading toward the poles in [0, 1): pole cells are 1 - A times "
+                        "the uniform size (default 0)")
     p.add_argument("--json", metavar="FILE", help="write the result as JSON")
     p.add_argument("--quiet", action="store_true", help="print nothing but errors")
 
@@ -76,6 +79,15 @@ def _split_petsc(argv):
     return ours, petsc
 
 
+def _notes(results, comm):
+    """Diagnoses (closing necks, self-intersection, Vhat = 1) go to stderr, one line each."""
+    if comm.rank == 0:
+        for res in results:
+            for note in res.notes:
+                print(f"fenics-membrane: note: Vhat={res.reduced_volume:.6g} w={res.w:.6g}: {note}",
+                      file=sys.stderr)
+
+
 def run(argv):
     ours, petsc = _split_petsc(argv)
     args = parser().parse_args(ours)
@@ -107,13 +119,15 @@ def run(argv):
                 raise InputError("branch --parameter reduced-volume takes --from, not --reduced-volume")
             vhat = args.start_value
     scene = Scene(reduced_volume=vhat, w=w, rho=args.rho, c_kappa=args.c_kappa,
-                  area=args.area, cells=args.cells, degree=args.degree, p_ext=args.p_ext,
+                  area=args.area, cells=args.cells, degree=args.degree, grading=args.grading,
+                  p_ext=args.p_ext,
                   angular_momentum=args.angular_momentum)
     guess = api.load_start(args.start) if args.start else args.guess
     if args.command == "solve":
         res = api.solve(scene, guess, args.guess_amplitude, comm)
         if not quiet:
             print(res.summary())
+        _notes([res], comm)
         if args.json:
             api.save_json(res, args.json, comm)
         return 0 if res.converged else 1
@@ -140,6 +154,7 @@ def run(argv):
             print(res.summary())
         print(f"branch {'completed' if br.completed else 'NOT completed'}: "
               f"{len(br.points)} points")
+    _notes(br.points, comm)
     if args.json:
         api.save_json(br, args.json, comm)
     return 0 if br.completed else 1

@@ -131,6 +131,13 @@ def from_profile(profile, length, p0=None, p_ext=None, w=None):
     return g
 
 
+def sphere(area):
+    """The sphere of the given area, as exact functions of t."""
+    R = math.sqrt(area / (4 * math.pi))
+    return {"t": None, "L": math.pi * R, "psi": lambda t: math.pi * t,
+            "kappa": lambda t: np.full_like(t, 2 / R), "r": lambda t: R * np.sin(math.pi * t)}
+
+
 def make(kind, scene, amplitude=0.1):
     """The named guess for a scene: 'oblate', 'prolate' (spheroids) or 'sphere-s2'."""
     if kind in ("oblate", "prolate"):

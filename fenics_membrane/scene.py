@@ -21,6 +21,9 @@ class Scene:
     cells, degree: the 1D mesh in scaled arc length and the Lagrange degree of
     psi, kappa and r. P2 on 256 cells gives p0 to about 1e-8 on moderate shapes.
 
+    grading a in [0, 1) moves the mesh vertices to t = xi - a sin(2 pi xi) / (2 pi): cells
+    at the poles are 1 - a times the uniform size (for steep pole layers).
+
     Variants: p_ext given fixes the pressure in place of the volume (reduced_volume
     then only shapes the initial guess); angular_momentum given fixes J = w I with
     I = rho int r^2 dA, and w becomes an unknown (w is then its initial guess).
@@ -35,6 +38,7 @@ class Scene:
     degree: int = 2
     p_ext: float = None
     angular_momentum: float = None
+    grading: float = 0.0
 
     def __post_init__(self):
         def finite(name):
@@ -55,6 +59,9 @@ class Scene:
             raise InputError(f"rho must be positive, got {self.rho!r}")
         if self.c_kappa < 0:
             raise InputError(f"c-kappa must be non-negative, got {self.c_kappa!r}")
+        finite("grading")
+        if not 0 <= self.grading < 1:
+            raise InputError(f"grading must lie in [0, 1), got {self.grading!r}")
         for name in ("cells", "degree"):
             v = getattr(self, name)
             if isinstance(v, bool) or not isinstance(v, int) or v < 1:

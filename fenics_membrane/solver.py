@@ -85,6 +85,11 @@ class ShapeSolver:
         self._scale(scene)
         self.prefix = options_prefix
         self.msh = mesh.create_interval(comm, scene.cells, [0.0, 1.0])
+        if scene.grading:
+            # t = xi - a sin(2 pi xi) / (2 pi): cells shrink by 1 - a at both poles,
+            # a smooth map, so the rates of convergence stay.
+            x = self.msh.geometry.x
+            x[:, 0] -= scene.grading * np.sin(2 * np.pi * x[:, 0]) / (2 * np.pi)
         self.W = compat.mixed_space(self.msh, scene.degree, 3)
         self.u = fem.Function(self.W)
 
@@ -264,8 +269,8 @@ class ShapeSolver:
 
     def set_parameters(self, scene: Scene):
         """Change parameter values; the structure (terms, mesh, degree) must match."""
-        if not set(self.terms_of(scene)) <= set(self.terms) or (scene.cells, scene.degree) != (
-                self.scene.cells, self.scene.degree):
+        mesh_of = lambda sc: (sc.cells, sc.degree, sc.grading)  # noqa: E731
+        if not set(self.terms_of(scene)) <= set(self.terms) or mesh_of(scene) != mesh_of(self.scene):
             raise ValueError("scene needs a different discrete problem; build a new ShapeSolver")
         self._scale(scene)
         self.rho.value, self.c_kappa.value = self.unit.rho, self.unit.c_kappa
@@ -286,12 +291,18 @@ class ShapeSolver:
         self._set_from(self.X)
 
     def set_guess(self, guess):
-        """Interpolate a guess {t, psi, kappa, r, L[, p0, p_ext]} (scene units) onto the mesh."""
-        t = np.asarray(guess["t"])
+        """Interpolate a guess {t, psi, kappa, r, L[, p0, p_ext, w]} (scene units) onto the mesh.
+
+        psi, kappa, r are samples at t, or functions of t (interpolated exactly).
+        """
         to_unit = {"psi": 1.0, "kappa": self.R, "r": 1 / self.R}
         for i, key in ((PSI, "psi"), (KAPPA, "kappa"), (R, "r")):
-            vals = np.asarray(guess[key]) * to_unit[key]
-            self.u.sub(i).interpolate(lambda x, v=vals: np.interp(x[0], t, v))
+            f, c = guess[key], to_unit[key]
+            if callable(f):
+                self.u.sub(i).interpolate(lambda x, f=f, c=c: c * f(x[0]))
+            else:
+                t, vals = np.asarray(guess["t"]), np.asarray(f) * c
+                self.u.sub(i).interpolate(lambda x, v=vals, t=t: np.interp(x[0], t, v))
         compat.scatter_forward(self.u)
         self.u.x.array[self.bc_local] = 0.0
         compat.scatter_forward(self.u)

@@ -20,6 +20,17 @@ def printed_tolerance(value):
     return 0.5 * 10.0 ** (-decimals)
 
 
+def matches_printed(ours, printed):
+    """ours, printed to the table's digits, is the table's entry: rounded, or truncated.
+
+    The paper rounds most entries and truncates some (Fig. 5 at Vhat = 0.52 prints 13.8
+    for 13.8502; Table 1's pure-fluid prolate at Vhat = 0.99 prints -5.57 for -5.5758).
+    """
+    half = printed_tolerance(printed)
+    truncated = math.trunc(ours / (2 * half)) * (2 * half)
+    return abs(ours - printed) <= half or abs(truncated - printed) < 1e-3 * half
+
+
 def exact_vhat(printed):
     """The table's Vhat are equispaced values rounded to 3 digits (0.498 is 0.49833...)."""
     exact = np.linspace(printed[0], printed[-1], len(printed))

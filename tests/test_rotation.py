@@ -4,14 +4,9 @@ import math
 
 import numpy as np
 import pytest
-from conftest import TABLES, exact_vhat, printed_tolerance
+from conftest import TABLES, exact_vhat, matches_printed, printed_tolerance
 
 from fenics_membrane import Scene, branch, points_at, solve
-
-# Where our converged value (P2/256 and P4/64 agree to 1e-8) sits outside half a unit of
-# the paper's last printed digit: the printed value is the truncation, not the rounding.
-TRUNCATED = {("table1_fluid_prolate", "p_ext", 0.99): -5.5758445884}
-
 
 @pytest.mark.parametrize("name, guess", [("table1_fluid_oblate", "oblate"),
                                          ("table1_fluid_prolate", "prolate")])
@@ -20,15 +15,9 @@ def test_table1_pure_fluid(name, guess):
     scene = Scene(w=t["w"], c_kappa=t["c_kappa"])
     completed, points = points_at(scene, exact_vhat(t["Vhat"]), 0.95, guess)
     assert completed and "bending" not in points[0].terms
-    for p, v in zip(points, t["Vhat"]):
-        for key in ("p0", "p_ext"):
-            paper = t[key][t["Vhat"].index(v)]
-            ours = getattr(p, key)
-            if (name, key, v) in TRUNCATED:
-                assert abs(ours - TRUNCATED[name, key, v]) < 1e-6
-                assert math.trunc(ours * 100) / 100 == paper
-            else:
-                assert abs(ours - paper) <= printed_tolerance(paper), (v, key, ours, paper)
+    for p, p0, pe in zip(points, t["p0"], t["p_ext"]):
+        assert matches_printed(p.p0, p0), (p.reduced_volume, p.p0, p0)
+        assert matches_printed(p.p_ext, pe), (p.reduced_volume, p.p_ext, pe)
 
 
 @pytest.fixture(scope="module")

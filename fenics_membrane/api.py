@@ -222,8 +222,9 @@ def branch(scene: Scene, parameter, start, stop, step, guess="oblate", amplitude
                 if abs(h) < min_step:
                     res.notes.insert(0, (
                         f"continuation stopped: no solution within {abs(2 * h):.3g} of "
-                        f"{name} = {current:.10g} (the last converged point); a fold where "
-                        f"the branch turns back, or the end of the branch"))
+                        f"{name} = {current:.10g} (the last converged point): a fold where "
+                        f"the branch turns back, the end of the branch, or a shape the mesh "
+                        f"no longer resolves (try more cells or a higher degree)"))
                     points.append(res)
                     return Branch(parameter=name, completed=False, points=points)
         if progress:

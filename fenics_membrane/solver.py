@@ -133,7 +133,12 @@ class ShapeSolver:
         psi, kappa, r = ufl.split(self.u)
         chi, xi, eta = ufl.TestFunctions(self.W)
         L, p0, p_ext, w = self._real_vars
-        dx = ufl.dx
+        # One quadrature degree for every form, so that the Jacobian is the exact
+        # derivative of the discrete residual (UFL's estimates differ between a form and
+        # its derivative). 5k + 2 integrates r kappa^3 xi exactly; sin and cos of psi get
+        # two degrees more than their argument.
+        k = self.scene.degree
+        dx = ufl.dx(metadata={"quadrature_degree": 5 * k + 2})
         term = {
             "psi_relation": lambda: forms.psi_relation(psi, kappa, r, chi, L, dx),
             "r_relation": lambda: forms.r_relation(r, psi, eta, L, dx),
@@ -177,14 +182,15 @@ class ShapeSolver:
         self.real_rows = np.arange(self.n_fields, self.n_fields + NR, dtype=PETSc.IntType)
         self.owned_cols = np.arange(self.first, self.first + self.n_owned, dtype=PETSc.IntType)
 
-        # Strong conditions psi(0) = 0 and r(0) = 0 are identity rows. At the far pole,
-        # psi(1) = pi holds through the turning constraint, and r(1) = 0 replaces the
-        # row of the shape equation (E3) tested with the hat function of kappa at t = 1:
-        # the continuous problem has one redundant condition (a first integral), and
-        # this choice keeps the Jacobian well conditioned. The other choice, r(1) left
-        # free, has a near-null mode (an open hole of radius r(1) at the pole) whose
-        # singular value falls as h^3.5: L then drifts at the 1e-7 level with the mesh.
-        # The E3 residual of the replaced row is the closure residual.
+        # Strong conditions psi(0) = 0, r(0) = 0 and r(1) = 0 are identity rows; psi(1) = pi
+        # holds through the turning constraint. The continuous problem has one redundant
+        # condition (a first integral), so r(1) = 0 takes the place of the r relation (E2)
+        # tested with the hat function at t = 1; that row's residual is the closure
+        # residual. Measured (P2, 64 cells): the Jacobian's condition number is 1.2e5
+        # (elastic) and 9e6 (pure fluid). Leaving r(1) free instead has a near-null mode
+        # (a small hole at the far pole) whose singular value falls as h^3.5: condition
+        # 5.6e11, and L drifts at the 1e-7 level with the mesh. Replacing the last E3 row
+        # instead leaves kappa(1) barely determined in the pure fluid (condition 1.6e8).
         tdim = self.msh.topology.dim
         left = mesh.locate_entities_boundary(self.msh, tdim - 1, lambda x: np.isclose(x[0], 0.0))
         right = mesh.locate_entities_boundary(self.msh, tdim - 1, lambda x: np.isclose(x[0], 1.0))
@@ -193,12 +199,10 @@ class ShapeSolver:
             d = fem.locate_dofs_topological(self.W.sub(i), tdim - 1, facets)
             return np.unique(d[d < self.n_owned]).astype(PETSc.IntType)
 
-        self.bc_local = np.concatenate([owned(PSI, left), owned(R, left)])
-        # A vertex's dofs are owned by the vertex's owner: both or neither are here.
-        self.end_kappa, self.end_r = owned(KAPPA, right), owned(R, right)
+        self.end_r = owned(R, right)
+        self.bc_local = np.concatenate([owned(PSI, left), owned(R, left), self.end_r])
         # Rows replaced by a unit entry: (row, column) local pairs.
-        self._unit_rows = list(zip(self.bc_local, self.bc_local)) + list(zip(self.end_kappa,
-                                                                            self.end_r))
+        self._unit_rows = list(zip(self.bc_local, self.bc_local))
 
         # The field Jacobian's sparsity, with NR more columns for the reals per row.
         self.A00 = fem.petsc.create_matrix(self.J_form)
@@ -393,7 +397,6 @@ class ShapeSolver:
         f[: self.n_owned] = self._assemble_owned(self.F_form)
         x = X.getArray(readonly=True)
         f[self.bc_local] = x[self.bc_local]
-        f[self.end_kappa] = x[self.end_r]
         g = self.constraint_values()
         if self.is_last:
             f[self.n_owned:] = g
@@ -456,12 +459,13 @@ class ShapeSolver:
     # -- diagnostics ------------------------------------------------------------------
 
     def closure_residual(self):
-        """The one condition left free: the shape equation (E3) tested at the far pole.
+        """The one condition left free: the r relation (E2) tested at the far pole.
 
-        psi(L) = pi and r(L) = 0 are imposed; this residual of the replaced row is at
-        the unit scale (A = 4 pi) and tends to zero under refinement.
+        psi(L) = pi and r(L) = 0 are imposed, and the first integral makes this row
+        redundant: on a converged solution it sits at round-off (unit scale, A = 4 pi).
+        It checks consistency; it is not an error estimate.
         """
-        f = self._assemble_owned(self.F_form)[self.end_kappa]
+        f = self._assemble_owned(self.F_form)[self.end_r]
         return self.comm.allreduce(float(f[0]) if len(f) else 0.0, op=MPI.SUM)
 
     def bending_energy(self):

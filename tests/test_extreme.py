@@ -65,18 +65,18 @@ def test_neck_detection():
 
 
 def test_branch_stop_is_diagnosed():
-    """Natural continuation of the first dumbbell branch at w = 4 stops between Vhat
-    0.2 and 0.3 (the shape becomes a long chain of beads); the branch says where it
-    stopped and why, and its necks are measured on the way."""
-    scene = Scene()
+    """The first dumbbell branch at w = 4 stretches into a long tube as Vhat falls (L = 37
+    at Vhat = 0.08); on a coarse mesh natural continuation stops where the mesh no longer
+    resolves it, and the branch says where and why. Its open necks are measured."""
+    scene = Scene(cells=32)
     pro = branch(scene, "reduced_volume", 0.95, 0.48, 0.01, guess="prolate")
     spun = branch(scene.with_(reduced_volume=0.48), "w", 0, 4, 0.5, guess=pro.points[-1])
-    down = branch(scene.with_(w=4.0), "reduced_volume", 0.48, 0.20, 0.02, guess=spun.points[-1])
+    down = branch(scene.with_(w=4.0), "reduced_volume", 0.48, 0.05, 0.02, guess=spun.points[-1])
     assert not down.completed and not down.points[-1].converged
     assert all(p.converged for p in down.points[:-1])
-    assert 0.2 < down.points[-2].reduced_volume < 0.3
-    assert "continuation stopped" in down.points[-1].notes[0]
-    # open necks, measured and not flagged
+    last = down.points[-2].reduced_volume
+    assert "continuation stopped" in down.points[-1].notes[0] and f"{last:.10g}" in \
+        down.points[-1].notes[0]
     at40 = [p for p in down.points if abs(p.reduced_volume - 0.40) < 1e-9][0]
     assert at40.necks and min(n["r"] for n in at40.necks) > 0.2 and not at40.notes
 

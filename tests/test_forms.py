@@ -48,6 +48,6 @@ def test_jacobian_matches_finite_differences(params):
     x0 = X.getArray().copy()
     for _ in range(3):
         v = rng.standard_normal(len(x0))
-        eps = float(__import__("os").environ.get("EPS", "1e-6"))
+        eps = 1e-6
         fd = (residual(x0 + eps * v) - residual(x0 - eps * v)) / (2 * eps)
-        assert np.linalg.norm(J @ v - fd) < 1e-6 * np.linalg.norm(fd)
+        assert np.linalg.norm(J @ v - fd) < 1e-8 * np.linalg.norm(fd)

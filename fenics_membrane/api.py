@@ -47,6 +47,7 @@ class Result:
     necks: list = field(default_factory=list)
     self_intersecting: bool = False
     notes: list = field(default_factory=list)
+    error_estimate: dict = None
     fixed: list = field(default_factory=list)
     terms: list = field(default_factory=list)
     profile: dict = field(default_factory=dict)
@@ -56,6 +57,8 @@ class Result:
         return (f"{state} ({self.reason}, {self.newton_iterations} its): Vhat={self.reduced_volume:.6g} "
                 f"w={self.w:.10g} p0={self.p0:.10g} p_ext={self.p_ext:.10g} L={self.length:.10g} "
                 f"H={self.bending_energy:.8g} closure={self.closure_residual:.1e} "
+                + (f"err(p0)~{self.error_estimate['p0']:.1e} err(p_ext)~"
+                   f"{self.error_estimate['p_ext']:.1e} " if self.error_estimate else "") +
                 f"[P{self.degree}, {self.cells} cells, {self.ranks} rank(s), {self.solve_seconds:.3f} s]")
 
     def as_dict(self):
@@ -120,8 +123,29 @@ def initial_guess(scene, guess="oblate", amplitude=0.1):
     return guesses.make(guess, scene, amplitude)
 
 
-def solve(scene: Scene, guess="oblate", amplitude=0.1, comm=MPI.COMM_WORLD, solver=None):
-    """Solve one scene from a guess ('oblate', 'prolate', 'sphere-s2', a Result or a dict)."""
+CHECKED = ("p0", "p_ext", "length", "bending_energy")
+
+
+def solve(scene: Scene, guess="oblate", amplitude=0.1, comm=MPI.COMM_WORLD, solver=None,
+          check=False):
+    """Solve one scene from a guess ('oblate', 'prolate', 'sphere-s2', a Result or a dict).
+
+    check: solve again on twice the cells, started from this solution, and report
+    |value - value on 2N| for p0, p_ext, L and H as error_estimate (the error of this
+    result when the mesh is in the asymptotic range: the rates are h^(2k)).
+    """
+    res = _solve(scene, guess, amplitude, comm, solver)
+    if check and res.converged:
+        fine = _solve(scene.with_(cells=2 * scene.cells), res, amplitude, comm, None)
+        if fine.converged:
+            res.error_estimate = {k: abs(getattr(res, k) - getattr(fine, k)) for k in CHECKED}
+        else:
+            res.notes.append(f"error check: the solve on {2 * scene.cells} cells did not "
+                             f"converge ({fine.reason})")
+    return res
+
+
+def _solve(scene, guess, amplitude, comm, solver):
     solver = solver or ShapeSolver(scene, comm)
     if scene.reduced_volume == 1 and scene.p_ext is None:
         return _sphere(solver, scene)

@@ -43,6 +43,9 @@ def _physics(p, with_volume):
                    help="mesh grading toward the poles in [0, 1): pole cells are 1 - A times "
                         "the uniform size (default 0)")
     p.add_argument("--json", metavar="FILE", help="write the result as JSON")
+    if with_volume:
+        p.add_argument("--check", action="store_true",
+                       help="estimate the discretisation error by solving again on 2x cells")
     p.add_argument("--quiet", action="store_true", help="print nothing but errors")
 
 
@@ -124,7 +127,7 @@ def run(argv):
                   angular_momentum=args.angular_momentum)
     guess = api.load_start(args.start) if args.start else args.guess
     if args.command == "solve":
-        res = api.solve(scene, guess, args.guess_amplitude, comm)
+        res = api.solve(scene, guess, args.guess_amplitude, comm, check=args.check)
         if not quiet:
             print(res.summary())
         _notes([res], comm)

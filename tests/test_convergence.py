@@ -53,3 +53,13 @@ def test_default_discretisation_gives_p0_to_1e8(reference):
     base, ref = reference
     assert abs(base.p0 - ref.p0) < 1e-8
     assert abs(base.p_ext - ref.p_ext) < 1e-7
+
+
+@pytest.mark.parametrize("degree, cells", [(2, 64), (3, 16)])
+def test_error_estimate_is_the_true_error(reference, degree, cells):
+    """check=True compares with 2N cells; at h^(2k) that is (1 - 2^-2k) of the true error."""
+    base, ref = reference
+    res = solve(Scene(reduced_volume=VHAT, cells=cells, degree=degree), base, check=True)
+    for key in ("p0", "p_ext"):
+        true = abs(getattr(res, key) - getattr(ref, key))
+        assert 0.8 * true < res.error_estimate[key] < 1.2 * true, (key, true, res.error_estimate)

@@ -28,3 +28,14 @@ def test_demo_fig4_rotation(tmp_path):
     assert sorted(rows) == sorted(t["w"])
     assert abs(float(rows[128][1]) - t["p0"][-1]) < 0.01 * abs(t["p0"][-1])
     assert (tmp_path / "fig4_profiles.png").stat().st_size > 10_000
+
+
+def test_demo_pure_fluid():
+    p = subprocess.run([sys.executable, str(ROOT / "demos/demo_pure_fluid.py"), "--cells", "32"],
+                       capture_output=True, text=True, timeout=600)
+    assert p.returncode == 0, p.stderr
+    assert "bending" not in p.stdout.splitlines()[0]
+    rows = [line.split() for line in p.stdout.splitlines() if line.startswith(("oblate", "prolate"))]
+    paper = TABLES["table1_fluid_oblate"]["p0"] + TABLES["table1_fluid_prolate"]["p0"]
+    assert [float(r[3]) for r in rows] == paper
+    assert all(abs(float(r[2]) - p0) < 0.01 * abs(p0) for r, p0 in zip(rows, paper))

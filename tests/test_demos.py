@@ -3,7 +3,7 @@
 import subprocess
 import sys
 
-from conftest import ROOT, TABLES
+from conftest import ROOT, TABLES, matches_printed
 
 
 def test_demo_table1(tmp_path):
@@ -38,4 +38,4 @@ def test_demo_pure_fluid():
     rows = [line.split() for line in p.stdout.splitlines() if line.startswith(("oblate", "prolate"))]
     paper = TABLES["table1_fluid_oblate"]["p0"] + TABLES["table1_fluid_prolate"]["p0"]
     assert [float(r[3]) for r in rows] == paper
-    assert all(abs(float(r[2]) - p0) < 0.01 * abs(p0) for r, p0 in zip(rows, paper))
+    assert all(matches_printed(float(r[2]), p0) for r, p0 in zip(rows, paper))

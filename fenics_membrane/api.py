@@ -64,6 +64,17 @@ class Result:
     def as_dict(self):
         return asdict(self)
 
+    def save(self, path, comm=MPI.COMM_WORLD):
+        """Write this result as JSON (the CLI's format); Result.load reads it back."""
+        save_json(self, path, comm)
+
+    @staticmethod
+    def load(path):
+        obj = load(path)
+        if not isinstance(obj, Result):
+            raise InputError(f"{path} holds a branch, not one solve (use Branch.load)")
+        return obj
+
     def guess(self):
         """This solution as an initial guess for another mesh, degree or parameter."""
         return guesses.from_profile(self.profile, self.length, self.p0, self.p_ext, self.w)
@@ -87,6 +98,21 @@ class Branch:
 
     def values(self, key):
         return np.array([getattr(p, key) for p in self.points])
+
+    def save(self, path, comm=MPI.COMM_WORLD):
+        """Write the branch as JSON; Branch.load reads it back."""
+        save_json(self, path, comm)
+
+    def save_csv(self, path, comm=MPI.COMM_WORLD):
+        """One row per point, the scalar fields as columns."""
+        save_csv(self, path, comm)
+
+    @staticmethod
+    def load(path):
+        obj = load(path)
+        if not isinstance(obj, Branch):
+            raise InputError(f"{path} holds one solve, not a branch (use Result.load)")
+        return obj
 
 
 def result_of(solver: ShapeSolver, converged, reason, its, seconds, notes=()):
@@ -289,18 +315,48 @@ def save_json(obj, path, comm=MPI.COMM_WORLD):
     comm.Barrier()
 
 
-def load_start(path):
-    """A Result from a solve or branch JSON file: the last converged point of a branch."""
+CSV_COLUMNS = ("reduced_volume", "w", "p0", "p_ext", "length", "area", "volume",
+               "bending_energy", "moment_of_inertia", "angular_momentum", "rho", "c_kappa",
+               "converged", "reason", "newton_iterations", "closure_residual",
+               "self_intersecting", "cells", "degree", "ranks", "solve_seconds")
+
+
+def save_csv(results, path, comm=MPI.COMM_WORLD):
+    """One row per Result (a Branch's points, or a list), the scalar fields as columns."""
+    import csv
+    points = results.points if isinstance(results, Branch) else list(results)
+    if comm.rank == 0:
+        with open(path, "w", newline="") as f:
+            out = csv.writer(f)
+            out.writerow(CSV_COLUMNS + ("min_neck_radius",))
+            for p in points:
+                neck = min((n["r"] for n in p.necks), default="")
+                out.writerow([getattr(p, k) for k in CSV_COLUMNS] + [neck])
+    comm.Barrier()
+
+
+def load(path):
+    """A Result or a Branch from a solve or branch JSON file."""
     try:
         with open(path) as f:
             d = json.load(f)
         if "points" in d:
-            pts = [p for p in d["points"] if p.get("converged")]
-            if not pts:
-                raise InputError(f"--start {path}: the branch has no converged point")
-            d = pts[-1]
+            return Branch(parameter=d["parameter"], completed=d["completed"],
+                          points=[Result.from_dict(p) for p in d["points"]])
         return Result.from_dict(d)
-    except InputError:
-        raise
     except (OSError, ValueError, KeyError, TypeError) as e:
-        raise InputError(f"cannot read --start file {path}: {e}") from None
+        raise InputError(f"cannot read {path}: {e}") from None
+
+
+def load_start(path):
+    """A Result from a solve or branch JSON file: the last converged point of a branch."""
+    try:
+        obj = load(path)
+    except InputError as e:
+        raise InputError(f"--start: {e}") from None
+    if isinstance(obj, Branch):
+        pts = [p for p in obj.points if p.converged]
+        if not pts:
+            raise InputError(f"--start {path}: the branch has no converged point")
+        return pts[-1]
+    return obj

@@ -7,6 +7,8 @@ not completed (the JSON is still written), 2 bad input.
 
 import argparse
 import math
+
+import numpy as np
 import os
 import sys
 
@@ -60,6 +62,20 @@ def parser():
     b.add_argument("--from", dest="start_value", type=float, required=True)
     b.add_argument("--to", dest="stop_value", type=float, required=True)
     b.add_argument("--step", type=float, required=True, help="positive step size")
+    b.add_argument("--csv", metavar="FILE", help="write the branch as CSV, one row per point")
+    f = sub.add_parser("plot", help="figures (PNG and PDF) of a solve or branch JSON")
+    f.add_argument("file", help="a solve or branch JSON")
+    f.add_argument("--out", metavar="STEM", help="file name stem (default: the JSON's)")
+    f.add_argument("--x", choices=["reduced-volume", "w"], default=None,
+                   help="the branch diagram's abscissa (default: the branch parameter)")
+    e = sub.add_parser("export", help="ParaView files (XDMF, and VTX where available) and CSV")
+    e.add_argument("file", help="a solve or branch JSON")
+    e.add_argument("--out", metavar="STEM", help="file name stem (default: the JSON's)")
+    e.add_argument("--point", type=int, default=-1,
+                   help="which branch point to write in 3D (default: the last converged)")
+    e.add_argument("--n-theta", type=int, default=64, help="angles of the surface mesh")
+    for q in (f, e):
+        q.add_argument("--quiet", action="store_true", help="print nothing but errors")
     return p
 
 
@@ -102,6 +118,8 @@ def run(argv):
     from .scene import Scene
     from mpi4py import MPI
     comm = MPI.COMM_WORLD
+    if args.command in ("plot", "export"):
+        return _post(args, api, comm)
     quiet = args.quiet or comm.rank != 0
     vhat, w = args.reduced_volume, args.w
     if args.command == "solve" and vhat is None:
@@ -160,7 +178,63 @@ def run(argv):
     _notes(br.points, comm)
     if args.json:
         api.save_json(br, args.json, comm)
+    if args.csv:
+        api.save_csv(br, args.csv, comm)
     return 0 if br.completed else 1
+
+
+def _post(args, api, comm):
+    """plot and export: figures and files from a saved solve or branch."""
+    import os
+    obj = api.load(args.file)
+    stem = args.out or os.path.splitext(args.file)[0]
+    points = obj.points if isinstance(obj, api.Branch) else [obj]
+    converged = [p for p in points if p.converged]
+    if not converged:
+        raise InputError(f"{args.file} holds no converged solution")
+    written = []
+    if args.command == "export":
+        from . import paraview
+        if isinstance(obj, api.Branch):
+            if not -len(points) <= args.point < len(points):
+                raise InputError(f"--point {args.point}: the branch has {len(points)} points")
+            one = points[args.point] if args.point != -1 else converged[-1]
+            api.save_csv(obj, f"{stem}.csv", comm)
+            written.append(f"{stem}.csv")
+        else:
+            one = obj
+        if args.n_theta < 3:
+            raise InputError("--n-theta must be at least 3")
+        written += paraview.write_surface(one, f"{stem}_surface", args.n_theta, comm)
+        written += paraview.write_profile(one, f"{stem}_profile", comm)
+    elif comm.rank == 0:
+        from . import plotting
+        plt = plotting._pyplot()
+        pick = converged if len(converged) <= 8 else \
+            [converged[i] for i in np.linspace(0, len(converged) - 1, 8).round().astype(int)]
+        x = {"reduced-volume": "reduced_volume", "w": "w", None: None}[args.x] or \
+            (obj.parameter if isinstance(obj, api.Branch) else "reduced_volume")
+        label = x if isinstance(obj, api.Branch) else "reduced_volume"
+        ax = plotting.plot_profiles(pick, label=label)
+        ax.set_title(_title(converged[-1], x))
+        written += plotting.save(ax.figure, f"{stem}_profiles")
+        ax = plotting.plot_surface(converged[-1])
+        ax.set_title(_title(converged[-1], None))
+        written += plotting.save(ax.figure, f"{stem}_surface")
+        if isinstance(obj, api.Branch):
+            axes = plotting.plot_branch(converged, x=x)
+            axes[0].figure.suptitle(_title(converged[-1], x))
+            written += plotting.save(axes[0].figure, f"{stem}_branch")
+        plt.close("all")
+    if comm.rank == 0 and not args.quiet:
+        for name in written:
+            print(f"wrote {name}")
+    return 0
+
+
+def _title(res, varying):
+    parts = [("reduced_volume", r"$\hat V$ = %.3g"), ("w", "w = %.3g"), ("c_kappa", r"$c_\kappa$ = %g")]
+    return ", ".join(fmt % getattr(res, k) for k, fmt in parts if k != varying)
 
 
 def main(argv=None):

@@ -54,3 +54,22 @@ def has_vtx():
     except ImportError:
         return False
     return True
+
+
+def lagrange_space(msh, degree=1, shape=None):
+    """A Lagrange space on msh: scalar, or vector valued with the given shape."""
+    if OLD:
+        if shape is None:
+            return fem.FunctionSpace(msh, ("Lagrange", degree))
+        return fem.VectorFunctionSpace(msh, ("Lagrange", degree), dim=shape[0])
+    return fem.functionspace(msh, ("Lagrange", degree) + ((tuple(shape),) if shape else ()))
+
+
+def coordinate_domain(cell, gdim):
+    """The ufl.Mesh of affine `cell` ("interval", "triangle") cells in gdim dimensions."""
+    import ufl
+    if OLD:
+        return ufl.Mesh(ufl.VectorElement("Lagrange", ufl.Cell(cell, geometric_dimension=gdim), 1,
+                                          dim=gdim))
+    import basix.ufl
+    return ufl.Mesh(basix.ufl.element("Lagrange", cell, 1, shape=(gdim,)))

@@ -1,0 +1,97 @@
+"""Figures with matplotlib, in the paper's style: profiles, the 3D surface, branch diagrams.
+
+Every function draws into an Axes (made if not given) and returns it; save() writes
+the figure as PNG and PDF. Shapes are drawn with equal axes, so they are not distorted.
+"""
+
+import math
+
+import numpy as np
+
+LABELS = {"reduced_volume": r"$\hat V$", "w": r"$w$", "p0": r"$p_0$", "p_ext": r"$p_{ext}$",
+          "bending_energy": r"$H = \frac{c_\kappa}{2}\int \kappa^2\,dA$", "length": r"$L$",
+          "moment_of_inertia": r"$I$", "angular_momentum": r"$J = wI$"}
+
+
+def _pyplot():
+    import matplotlib
+    if matplotlib.get_backend().lower() not in ("agg", "pdf", "svg") and not _has_display():
+        matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    return plt
+
+
+def _has_display():
+    import os
+    return bool(os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY"))
+
+
+def plot_profiles(results, ax=None, label="reduced_volume"):
+    """The profile curves (r, z) of several shapes, mirrored about the axis, in one panel."""
+    plt = _pyplot()
+    ax = ax or plt.figure(figsize=(6, 5)).add_subplot()
+    for res in results:
+        r, z = np.asarray(res.profile["r"]), np.asarray(res.profile["z"])
+        value = getattr(res, label)
+        line, = ax.plot(r, z, lw=1.3, label=f"{LABELS.get(label, label)} = {value:.3g}")
+        ax.plot(-r, z, lw=1.3, color=line.get_color())
+    ax.set_aspect("equal")
+    ax.set_xlabel(r"$r$ (distance to the axis)")
+    ax.set_ylabel(r"$z$ (along the axis)")
+    ax.legend(fontsize="x-small", loc="upper left", bbox_to_anchor=(1.0, 1.0))
+    return ax
+
+
+def plot_surface(result, ax=None, n_theta=72, color_by="kappa"):
+    """The surface of revolution in 3D, coloured by the mean curvature kappa."""
+    plt = _pyplot()
+    from matplotlib import cm, colors
+    ax = ax or plt.figure(figsize=(6, 6)).add_subplot(projection="3d")
+    r, z = np.asarray(result.profile["r"]), np.asarray(result.profile["z"])
+    c = np.asarray(result.profile[color_by])
+    th = np.linspace(0, 2 * math.pi, n_theta)
+    X, Y = np.outer(r, np.cos(th)), np.outer(r, np.sin(th))
+    Z = np.outer(z, np.ones_like(th))
+    norm = colors.Normalize(c.min(), c.max() if c.max() > c.min() else c.min() + 1)
+    ax.plot_surface(X, Y, Z, facecolors=cm.viridis(norm(np.outer(c, np.ones_like(th)))),
+                    rstride=max(1, len(r) // 80), cstride=1, linewidth=0, antialiased=False,
+                    shade=True)
+    span = max(np.ptp(z), 2 * r.max())
+    for setlim, mid in ((ax.set_xlim, 0.0), (ax.set_ylim, 0.0), (ax.set_zlim, z.mean())):
+        setlim(mid - span / 2, mid + span / 2)
+    ax.set_box_aspect((1, 1, 1))
+    ax.set_xlabel("x")
+    ax.set_ylabel("y")
+    ax.set_zlabel("z")
+    mappable = cm.ScalarMappable(norm=norm, cmap="viridis")
+    ax.figure.colorbar(mappable, ax=ax, shrink=0.6, label=LABELS.get(color_by, color_by)
+                       if color_by != "kappa" else r"mean curvature $\kappa$")
+    return ax
+
+
+def plot_branch(results, x="reduced_volume", ys=("p0", "p_ext", "bending_energy"), axes=None,
+                label=None):
+    """Branch diagrams: each of ys against x (one panel each), converged points only."""
+    plt = _pyplot()
+    if axes is None:
+        _, axes = plt.subplots(1, len(ys), figsize=(4 * len(ys), 3.5), squeeze=False)
+        axes = axes[0]
+    pts = [p for p in results if p.converged]
+    xs = [getattr(p, x) for p in pts]
+    for ax, y in zip(axes, ys):
+        ax.plot(xs, [getattr(p, y) for p in pts], "o-", ms=3, label=label)
+        ax.set_xlabel(LABELS.get(x, x))
+        ax.set_ylabel(LABELS.get(y, y))
+        ax.grid(alpha=0.3)
+        if label:
+            ax.legend(fontsize="small")
+    return axes
+
+
+def save(fig, stem):
+    """Write stem.png and stem.pdf; returns the file names."""
+    fig.tight_layout()
+    out = [f"{stem}.png", f"{stem}.pdf"]
+    fig.savefig(out[0], dpi=150)
+    fig.savefig(out[1])
+    return out

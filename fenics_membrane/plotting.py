@@ -26,19 +26,48 @@ def _has_display():
     return bool(os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY"))
 
 
-def plot_profiles(results, ax=None, label="reduced_volume"):
-    """The profile curves (r, z) of several shapes, mirrored about the axis, in one panel."""
+def plot_profiles(results, ax=None, label="reduced_volume", layout="auto"):
+    """The profile curves (r, z) of several shapes, mirrored about the axis, in one panel.
+
+    layout "overlay" draws them on one axis; "row" side by side (each about its own
+    axis, labelled below), which suits tall shapes; "auto" picks "row" when the shapes
+    are more than 1.5 times taller than wide.
+    """
     plt = _pyplot()
-    ax = ax or plt.figure(figsize=(6, 5)).add_subplot()
-    for res in results:
-        r, z = np.asarray(res.profile["r"]), np.asarray(res.profile["z"])
-        value = getattr(res, label)
-        line, = ax.plot(r, z, lw=1.3, label=f"{LABELS.get(label, label)} = {value:.3g}")
-        ax.plot(-r, z, lw=1.3, color=line.get_color())
+    shapes = [(np.asarray(p.profile["r"]), np.asarray(p.profile["z"]), getattr(p, label))
+              for p in results]
+    height = max(np.ptp(z) for _, z, _ in shapes)
+    width = max(2 * r.max() for r, _, _ in shapes)
+    if layout == "auto":
+        layout = "row" if height > 1.5 * width else "overlay"
+    name = LABELS.get(label, label)
+    if ax is None:
+        if layout == "row":
+            total = sum(2 * r.max() for r, _, _ in shapes) * 1.25
+            size = (min(14, max(4, 5.5 * total / height + 1)), 5.5)
+        else:
+            size = (min(12, max(4.5, 4.5 * width / height + 2)), 4.5)
+        ax = plt.figure(figsize=size).add_subplot()
+    offset = 0.0
+    for r, z, value in shapes:
+        if layout == "row":
+            offset += 1.25 * r.max() if offset else 0.0
+        line, = ax.plot(offset + r, z, lw=1.3, label=f"{name} = {value:.3g}")
+        ax.plot(offset - r, z, lw=1.3, color=line.get_color())
+        if layout == "row":
+            ax.text(offset, z.min() - 0.06 * height, f"{value:.3g}", ha="center", va="top",
+                    fontsize="small")
+            offset += 1.25 * r.max()
     ax.set_aspect("equal")
-    ax.set_xlabel(r"$r$ (distance to the axis)")
     ax.set_ylabel(r"$z$ (along the axis)")
-    ax.legend(fontsize="x-small", loc="upper left", bbox_to_anchor=(1.0, 1.0))
+    if layout == "row":
+        ax.set_xticks([])
+        ax.set_xlabel(f"{name} (each shape about its own axis)")
+        ax.set_ylim(min(z.min() for _, z, _ in shapes) - 0.15 * height,
+                    max(z.max() for _, z, _ in shapes) + 0.05 * height)
+    else:
+        ax.set_xlabel(r"$r$ (distance to the axis)")
+        ax.legend(fontsize="x-small", loc="upper left", bbox_to_anchor=(1.0, 1.0))
     return ax
 
 

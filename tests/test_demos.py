@@ -39,3 +39,27 @@ def test_demo_pure_fluid():
     paper = TABLES["table1_fluid_oblate"]["p0"] + TABLES["table1_fluid_prolate"]["p0"]
     assert [float(r[3]) for r in rows] == paper
     assert all(matches_printed(float(r[2]), p0) for r, p0 in zip(rows, paper))
+
+
+def test_demo_fig5_dumbbell(tmp_path):
+    p = subprocess.run([sys.executable, str(ROOT / "demos/demo_fig5_dumbbell.py"), "--cells", "64",
+                        "--out", str(tmp_path)], capture_output=True, text=True, timeout=600)
+    assert p.returncode == 0, p.stderr
+    rows = [line.split() for line in p.stdout.splitlines()[2:] if line[:6].strip()[:1] == "0"]
+    t = TABLES["fig5_dumbbell_I"]
+    assert [float(r[2]) for r in rows] == t["p0"]
+    assert all(matches_printed(float(r[1]), p0) for r, p0 in zip(rows, t["p0"]))
+    assert (tmp_path / "fig5_profiles.pdf").stat().st_size > 5000
+
+
+def test_demo_convergence(tmp_path):
+    p = subprocess.run([sys.executable, str(ROOT / "demos/demo_convergence.py"), "--max-cells", "32",
+                        "--out", str(tmp_path)], capture_output=True, text=True, timeout=600)
+    assert p.returncode == 0, p.stderr
+    orders = {}
+    for line in p.stdout.splitlines()[2:]:
+        f = line.split()
+        if len(f) == 8 and f[4] != "nan":
+            orders[int(f[0])] = float(f[4])  # the last order per degree
+    assert abs(orders[1] - 2) < 0.1 and abs(orders[2] - 4) < 0.1
+    assert abs(orders[3] - 6) < 0.2 and abs(orders[4] - 8) < 0.2

@@ -6,7 +6,7 @@ ARG DEBIAN=bookworm
 FROM debian:${DEBIAN}
 
 RUN apt-get update \
- && DEBIAN_FRONTEND=noninteractive apt-get install -y python3-dolfinx python3-matplotlib \
+ && DEBIAN_FRONTEND=noninteractive apt-get install -y python3-dolfinx python3-matplotlib python3-scipy \
         python3-pytest python3-pip python3-setuptools openmpi-bin \
  && rm -rf /var/lib/apt/lists/*
 

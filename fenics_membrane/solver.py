@@ -45,15 +45,23 @@ ALL_TERMS = ("psi_relation", "r_relation", "tension", "pressure", "bending", "ce
 
 # Defaults for the PETSc options database; anything set there (command line,
 # PETSc.Options() in Python) wins.
-DEFAULT_OPTIONS = {
-    "snes_type": "newtonls",
-    "snes_linesearch_type": "bt",
-    "snes_rtol": 1e-12,
-    "snes_stol": 1e-16,
-    "snes_max_it": 50,
-    "ksp_type": "preonly",
-    "pc_type": "lu",
-}
+# Defaults, set on each solver's objects before setFromOptions: anything in the PETSc
+# options database (command line, PETSc.Options() in Python) wins.
+RTOL, STOL, MAX_IT = 1e-12, 1e-16, 50
+
+
+def lu_package(comm):
+    """The direct solver: MUMPS (with partial pivoting) where present, else SuperLU_dist.
+
+    Measured on the bordered matrix (P2, one rank): at 16000 cells MUMPS takes 1.8 s per
+    factorisation with its default ordering and 0.7 s with AMD (ICNTL(7) = 0, our
+    default); PETSc's own LU 0.14 s, but it does not pivot and met a zero pivot at 64000
+    cells. For very large meshes the Schur-complement fieldsplit (see README) is faster.
+    """
+    for pkg in ("mumps", "superlu_dist"):
+        if PETSc.Sys.hasExternalPackage(pkg):
+            return pkg
+    return "petsc"
 
 
 # Absolute tolerance of the residual, relative to the size of its terms: the tension
@@ -61,6 +69,10 @@ DEFAULT_OPTIONS = {
 # (p0 = -16775) round-off alone leaves residuals of 1e-11. -snes_atol, when given,
 # is used as it is.
 ATOL = 1e-11
+# The round-off floor of the residual norm: entries of the fourth-order term are of size
+# 1/h, so the norm of their round-off grows as n^1.5 with the number of unknowns n (at
+# 16000 P2 cells, 1e-10: Newton's line search then fails above the floor).
+ROUNDOFF = 2e-16
 
 
 def _reason_name(reason):
@@ -427,19 +439,36 @@ class ShapeSolver:
     def _build_snes(self):
         opts = PETSc.Options()
         self._scaled_atol = not opts.hasName(self.prefix + "snes_atol")
-        for key, val in DEFAULT_OPTIONS.items():
-            if not opts.hasName(self.prefix + key):
-                opts[self.prefix + key] = val
-        if not opts.hasName(self.prefix + "pc_factor_mat_solver_type"):
-            for pkg in ("mumps", "superlu_dist"):
-                if PETSc.Sys.hasExternalPackage(pkg):
-                    opts[self.prefix + "pc_factor_mat_solver_type"] = pkg
-                    break
-        self.snes = PETSc.SNES().create(self.comm)
-        self.snes.setOptionsPrefix(self.prefix)
-        self.snes.setFunction(self._residual, self.Fvec)
-        self.snes.setJacobian(self._jacobian, self.J)
-        self.snes.setFromOptions()
+        snes = self.snes = PETSc.SNES().create(self.comm)
+        snes.setOptionsPrefix(self.prefix)
+        snes.setType("newtonls")
+        # newtonls: its default line search is bt (backtracking)
+        snes.setTolerances(rtol=RTOL, atol=ATOL, stol=STOL, max_it=MAX_IT)
+        ksp = snes.getKSP()
+        ksp.setType("preonly")
+        pc = ksp.getPC()
+        pc.setType("lu")
+        pkg = lu_package(self.comm)
+        pc.setFactorSolverType(pkg)
+        if pkg == "petsc":
+            # no pivoting in PETSc's LU: reorder away the zero diagonal of the reals' block
+            pc.setFactorOrdering("nd", nzdiag=1e-12)
+        elif pkg == "mumps":
+            # AMD ordering (2.7x faster here than the default), and more workspace: with
+            # pivoting on the four dense rows MUMPS underestimates it (at 64000 cells on
+            # two ranks the factorisation failed with the default 20%)
+            for key, val in (("mat_mumps_icntl_7", 0), ("mat_mumps_icntl_14", 100)):
+                if not opts.hasName(self.prefix + key):
+                    opts[self.prefix + key] = val
+        snes.setFunction(self._residual, self.Fvec)
+        snes.setJacobian(self._jacobian, self.J)
+        snes.setFromOptions()
+        # The two blocks, named for -pc_type fieldsplit (ignored by other preconditioners):
+        # "u", the fields, and "reals", the four reals on the last rank.
+        mine = np.arange(self.first, self.first + self.n_owned, dtype=PETSc.IntType)
+        reals = self.real_rows if self.is_last else np.zeros(0, PETSc.IntType)
+        pc.setFieldSplitIS(("u", PETSc.IS().createGeneral(mine, comm=self.comm)),
+                           ("reals", PETSc.IS().createGeneral(reals, comm=self.comm)))
 
     def solve(self):
         """Newton from the current state. Returns (converged, reason, iterations, seconds)."""
@@ -447,7 +476,8 @@ class ShapeSolver:
         if self._scaled_atol:
             L, p0, p_ext, w = (abs(float(k.value)) for k in self._real_consts)
             scale = max(1.0, p0, p_ext, self.unit.rho * w**2, self.unit.c_kappa)
-            self.snes.setTolerances(atol=ATOL * scale)
+            floor = ROUNDOFF * self.n_global**1.5
+            self.snes.setTolerances(atol=max(ATOL, floor) * scale)
         self.comm.Barrier()
         t0 = time.perf_counter()
         self.snes.solve(None, self.X)

@@ -115,6 +115,10 @@ class PaperFD:
         return x, False, max_it, time.perf_counter() - t0
 
 
+class _Astray(Exception):
+    pass
+
+
 class Shooting:
     """Shooting from the pole to the equator for up-down symmetric shapes."""
 
@@ -126,9 +130,15 @@ class Shooting:
         R = math.sqrt(area / (4 * math.pi))
         self.V = vhat * 4 * math.pi / 3 * R**3
         self.rtol = rtol
+        self.R = R
         self.smax = 10 * R
 
+    MAX_RHS = 50_000  # per integration: beyond, the trajectory is taken as failed
+
     def rhs(self, s, y, p0, pe):
+        self._calls += 1
+        if self._calls > self.MAX_RHS:
+            raise _Astray
         psi, r, kappa, gamma, _, _ = y
         psi_s = kappa - math.sin(psi) / r
         K = psi_s * math.sin(psi) / r
@@ -152,9 +162,17 @@ class Shooting:
         def equator(s, y, *a):
             return y[0] - math.pi / 2
         equator.terminal, equator.direction = True, 1
-        sol = solve_ivp(self.rhs, (self.S0, self.smax), self.start(kappa0, p0, pe),
-                        method="DOP853", rtol=self.rtol, atol=self.rtol * 1e-2,
-                        events=equator, args=(p0, pe))
+
+        def astray(s, y, *a):  # the trajectory has left every sensible shape
+            return min(y[1], 4 * self.R - y[1], 1e3 - abs(y[2]))
+        astray.terminal = True
+        self._calls = 0
+        try:
+            sol = solve_ivp(self.rhs, (self.S0, self.smax), self.start(kappa0, p0, pe),
+                            method="DOP853", rtol=self.rtol, atol=self.rtol * 1e-2,
+                            events=(equator, astray), args=(p0, pe))
+        except _Astray:
+            return np.array([1e3, 1e3, 1e3]), None
         if not sol.t_events[0].size:
             return np.array([1e3, 1e3, 1e3]), None
         y = sol.y_events[0][0]
@@ -164,5 +182,5 @@ class Shooting:
         """Newton on (kappa(0), p0, p_ext). Returns (q, converged, evaluations, seconds)."""
         t0 = time.perf_counter()
         res = so.root(lambda q: self.shoot(q)[0], q0, method="hybr",
-                      options={"xtol": max(1e-14, self.rtol)})
+                      options={"xtol": max(1e-14, self.rtol), "maxfev": 200})
         return res.x, bool(res.success), res.nfev, time.perf_counter() - t0

@@ -44,6 +44,7 @@ class Result:
     ranks: int
     solve_seconds: float
     angular_momentum: float = None
+    effective_energy: float = None
     necks: list = field(default_factory=list)
     self_intersecting: bool = False
     notes: list = field(default_factory=list)
@@ -134,6 +135,7 @@ def result_of(solver: ShapeSolver, converged, reason, its, seconds, notes=()):
         area=area, volume=volume, w=reals["w"], rho=s.rho, c_kappa=s.c_kappa,
         bending_energy=solver.bending_energy(), moment_of_inertia=inertia,
         angular_momentum=reals["w"] * inertia, fixed=fixed,
+        effective_energy=solver.bending_energy() - reals["w"] ** 2 / 2 * inertia,
         closure_residual=solver.closure_residual(),
         cells=s.cells, degree=s.degree, ranks=solver.comm.size, solve_seconds=seconds,
         terms=list(solver.terms),
@@ -316,7 +318,8 @@ def save_json(obj, path, comm=MPI.COMM_WORLD):
 
 
 CSV_COLUMNS = ("reduced_volume", "w", "p0", "p_ext", "length", "area", "volume",
-               "bending_energy", "moment_of_inertia", "angular_momentum", "rho", "c_kappa",
+               "bending_energy", "effective_energy", "moment_of_inertia", "angular_momentum",
+               "rho", "c_kappa",
                "converged", "reason", "newton_iterations", "closure_residual",
                "self_intersecting", "cells", "degree", "ranks", "solve_seconds")
 

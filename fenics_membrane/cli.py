@@ -63,6 +63,11 @@ def parser():
     b.add_argument("--to", dest="stop_value", type=float, required=True)
     b.add_argument("--step", type=float, required=True, help="positive step size")
     b.add_argument("--csv", metavar="FILE", help="write the branch as CSV, one row per point")
+    d = sub.add_parser("discover", help="distinct solutions at one scene, by deflation")
+    _physics(d, with_volume=True)
+    d.add_argument("--max-solutions", type=int, default=12)
+    d.add_argument("--per-start", type=int, default=4,
+                   help="deflated solves from each start before the next (default 4)")
     f = sub.add_parser("plot", help="figures (PNG and PDF) of a solve or branch JSON")
     f.add_argument("file", help="a solve or branch JSON")
     f.add_argument("--out", metavar="STEM", help="file name stem (default: the JSON's)")
@@ -120,6 +125,8 @@ def run(argv):
     comm = MPI.COMM_WORLD
     if args.command in ("plot", "export"):
         return _post(args, api, comm)
+    if args.command == "discover" and args.reduced_volume is None:
+        raise InputError("discover needs --reduced-volume")
     quiet = args.quiet or comm.rank != 0
     vhat, w = args.reduced_volume, args.w
     if args.command == "solve" and vhat is None:
@@ -144,6 +151,8 @@ def run(argv):
                   p_ext=args.p_ext,
                   angular_momentum=args.angular_momentum)
     guess = api.load_start(args.start) if args.start else args.guess
+    if args.command == "discover":
+        return _discover(args, scene, comm, quiet)
     if args.command == "solve":
         res = api.solve(scene, guess, args.guess_amplitude, comm, check=args.check)
         if not quiet:
@@ -181,6 +190,33 @@ def run(argv):
     if args.csv:
         api.save_csv(br, args.csv, comm)
     return 0 if br.completed else 1
+
+
+def _discover(args, scene, comm, quiet):
+    import json
+    from . import deflation
+    if args.max_solutions < 1 or args.per_start < 1:
+        raise InputError("--max-solutions and --per-start must be at least 1")
+    if scene.p_ext is not None or scene.angular_momentum is not None:
+        raise InputError("discover works at given Vhat and w (no --p-ext, --angular-momentum)")
+
+    def progress(i, name, res):
+        if not quiet and sys.stderr.isatty():
+            print(f"\r found {i} (from {name})", end="", file=sys.stderr, flush=True)
+
+    found = deflation.discover(scene, max_solutions=args.max_solutions,
+                               per_start=args.per_start, comm=comm, progress=progress)
+    if not quiet:
+        if sys.stderr.isatty():
+            print(file=sys.stderr)
+        for res in found:
+            print(res.summary())
+        print(f"{len(found)} distinct solutions")
+    if args.json and comm.rank == 0:
+        with open(args.json, "w") as fh:
+            json.dump({"solutions": [r.as_dict() for r in found]}, fh)
+    comm.Barrier()
+    return 0 if found else 1
 
 
 def _post(args, api, comm):

@@ -99,12 +99,24 @@ def sphere_s2(amplitude, area, n=SAMPLES):
     rescaled to the area. amplitude > 0 elongates along the axis (prolate),
     amplitude < 0 flattens (oblate).
     """
+    return sphere_harmonics({2: amplitude}, area, n)
+
+
+def sphere_harmonics(amplitudes, area, n=SAMPLES):
+    """The unit sphere perturbed by sum_l a_l P_l(cos theta), rescaled to the area.
+
+    amplitudes: {l: a_l}. Odd l break the up-down symmetry (l = 3: a pear).
+    """
+    from numpy.polynomial import legendre
     th = np.linspace(0, math.pi, n)
     c, s = np.cos(th), np.sin(th)
-    e = float(amplitude)
-    R = 1 + e * (3 * c**2 - 1) / 2
-    dR = -3 * e * c * s
-    ddR = -3 * e * (c**2 - s**2)
+    R, dR, ddR = np.ones_like(th), np.zeros_like(th), np.zeros_like(th)
+    for l, a in amplitudes.items():
+        P = legendre.Legendre.basis(int(l))
+        d1, d2 = P.deriv(1)(c), P.deriv(2)(c)
+        R += a * P(c)
+        dR += a * (-s * d1)
+        ddR += a * (s**2 * d2 - c * d1)
     # x = R sin, z = -R cos
     r = R * s
     z = -R * c

@@ -1,0 +1,143 @@
+"""Deflation (Farrell, Birkisson and Funke 2015): distinct solutions from the same guesses.
+
+Once solutions x_1, ..., x_m are known, Newton's method is applied to the deflated
+residual G(x) = M(x) F(x), M(x) = prod_i (||x - x_i||^-p + shift), which keeps F's
+other roots and pushes Newton away from the known ones. The Newton step of G is the
+step d of F scaled (Sherman-Morrison on the rank-one term F grad(M)^T):
+
+    d_G = d / (1 - grad(M) . d / M),   grad(M)/M = sum_i -p (x - x_i) / (||x - x_i||^(p+2) m_i)
+
+so the bordered Jacobian and its LU are the solver's own. Distances are measured on
+the solver's unknowns at the unit scale (fields and the four reals).
+"""
+
+import time
+
+import numpy as np
+from mpi4py import MPI
+from petsc4py import PETSc
+
+from . import api, guesses
+from .scene import Scene
+from .solver import ShapeSolver
+
+
+class Deflation:
+    """Newton with deflation on one ShapeSolver's discrete problem."""
+
+    def __init__(self, solver: ShapeSolver, power=2.0, shift=1.0):
+        self.solver, self.power, self.shift = solver, power, shift
+        self.known = []
+        ksp = self.ksp = PETSc.KSP().create(solver.comm)
+        ksp.setOperators(solver.J)
+        ksp.setType("preonly")
+        pc = ksp.getPC()
+        pc.setType("lu")
+        pc.setFactorSolverType(solver.snes.getKSP().getPC().getFactorSolverType())
+
+    def _dot(self, a, b):
+        return a.dot(b)
+
+    def factor(self, X, d):
+        """1 / (1 - grad(M) . d / M) at X for the step d (1 when nothing is known)."""
+        if not self.known:
+            return 1.0
+        s = 0.0
+        for Y in self.known:
+            e = X.copy()
+            e.axpy(-1.0, Y)
+            n2 = self._dot(e, e)
+            n = np.sqrt(n2)
+            m = n ** -self.power + self.shift
+            s += -self.power * self._dot(e, d) / (n ** (self.power + 2) * m)
+        return 1.0 / (1.0 - s)
+
+    def merit(self, X, F):
+        """||G(X)|| = M(X) ||F(X)||."""
+        M = 1.0
+        for Y in self.known:
+            e = X.copy()
+            e.axpy(-1.0, Y)
+            M *= e.norm() ** -self.power + self.shift
+        return M * F.norm()
+
+    def solve(self, max_it=60, atol=None):
+        """Deflated Newton from the solver's current state. Returns (converged, its, seconds)."""
+        s = self.solver
+        X, F, d = s.state(), s.Fvec.duplicate(), s.X.duplicate()
+        atol = atol or 1e-10 * max(1.0, abs(float(s._real_consts[1].value)))
+        t0 = time.perf_counter()
+        s._residual(None, X, F)
+        for it in range(1, max_it + 1):
+            s._jacobian(None, X, s.J, s.J)
+            self.ksp.setOperators(s.J)
+            self.ksp.solve(F, d)
+            d.scale(-1.0)
+            if self.ksp.getConvergedReason() < 0:
+                break
+            tau = self.factor(X, d)
+            merit, lam = self.merit(X, F), 1.0
+            while lam > 1e-4:
+                Xn = X.copy()
+                Xn.axpy(lam * tau, d)
+                s._residual(None, Xn, F)
+                if self.merit(Xn, F) < (1 - 1e-4 * lam) * merit or F.norm() < atol:
+                    break
+                lam /= 2
+            X = Xn
+            if F.norm() < atol:
+                s.set_state(X)
+                return True, it, time.perf_counter() - t0
+        s.set_state(X)
+        return False, max_it, time.perf_counter() - t0
+
+    def add(self, X):
+        self.known.append(X.copy())
+
+
+def default_guesses(scene):
+    """Named starts: spheroids, the sphere plus S2 of both signs, and up-down asymmetric
+    ones (S3, S2 + S3), each a (name, guess) pair."""
+    A = scene.area
+    out = [("oblate spheroid", guesses.make("oblate", scene)),
+           ("prolate spheroid", guesses.make("prolate", scene))]
+    for a in (-0.3, -0.1, 0.1, 0.3, 0.6):
+        out.append((f"sphere + {a:g} S2", guesses.sphere_harmonics({2: a}, A)))
+    for a2, a3 in ((0.0, 0.2), (0.3, 0.2), (-0.2, 0.2), (0.5, 0.3)):
+        out.append((f"sphere + {a2:g} S2 + {a3:g} S3", guesses.sphere_harmonics({2: a2, 3: a3}, A)))
+    for a2, a4 in ((0.0, -0.3), (0.0, 0.3), (0.4, -0.3), (-0.3, 0.3)):
+        out.append((f"sphere + {a2:g} S2 + {a4:g} S4", guesses.sphere_harmonics({2: a2, 4: a4}, A)))
+    return out
+
+
+def discover(scene: Scene, starts=None, max_solutions=12, per_start=4, comm=MPI.COMM_WORLD,
+             progress=None):
+    """Distinct converged solutions at one scene, by deflated Newton from each start.
+
+    From each start Newton is run again after every new solution (deflating all found
+    so far) until it fails or per_start solutions came from it. Returns the Results,
+    each with a note naming its start.
+    """
+    solver = ShapeSolver(scene, comm)
+    engine = Deflation(solver)
+    found = []
+    for name, g in starts or default_guesses(scene):
+        for _ in range(per_start):
+            if len(found) >= max_solutions:
+                return found
+            solver.set_parameters(scene)
+            solver.set_guess(g)
+            ok, its, seconds = engine.solve()
+            if not ok:
+                break
+            reason = "CONVERGED_DEFLATED_NEWTON"
+            res = api.result_of(solver, True, reason, its, seconds,
+                                [f"found from the start '{name}' with {len(found)} deflated"])
+            if not (abs(res.area / scene.area - 1) < 1e-8
+                    and abs(res.reduced_volume - scene.reduced_volume) < 1e-8):
+                break
+            engine.add(solver.state())
+            found.append(res)
+            if progress:
+                progress(len(found), name, res)
+    return found

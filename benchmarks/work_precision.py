@@ -118,7 +118,7 @@ def orders(rows):
     out = {}
     for k in (1, 2, 3, 4):
         r = [x for x in rows if x["method"] == f"FEM P{k}" and x["converged"]]
-        pairs = [(a, b) for a, b in zip(r, r[1:]) if b["err_p0"] > 1e-13]
+        pairs = [(a, b) for a, b in zip(r, r[1:]) if b["err_p0"] > 1e-11]
         if pairs:
             a, b = pairs[-1]
             out[k] = math.log(a["err_p0"] / b["err_p0"]) / math.log(b["resolution"] / a["resolution"])
@@ -178,9 +178,14 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--quick", action="store_true", help="fewer resolutions (a smoke run)")
     ap.add_argument("--out", default=str(ROOT / "results" / "benchmarks"))
+    ap.add_argument("--figure-only", action="store_true",
+                    help="redraw the figure from an earlier run's work_precision.json")
     args = ap.parse_args()
     out = pathlib.Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
+    if args.figure_only:
+        figure(json.loads((out / "work_precision.json").read_text())["rows"], out)
+        return
     q = args.quick
 
     plan = {1: [32, 64, 128, 256, 512] if not q else [32, 64],
@@ -282,19 +287,26 @@ def figure(rows, out):
     from fenics_membrane import plotting
     plt = plotting._pyplot()
     names = list(dict.fromkeys(r["scene"] for r in rows))
-    fig, axes = plt.subplots(1, len(names), figsize=(4.2 * len(names), 3.8), squeeze=False)
+    methods = list(dict.fromkeys(r["method"] for r in rows))
+    colors = dict(zip(methods, plt.rcParams["axes.prop_cycle"].by_key()["color"] * 2))
+    fig, axes = plt.subplots(1, len(names), figsize=(3.6 * len(names) + 1.8, 3.6), squeeze=False)
     for ax, name in zip(axes[0], names):
-        for method in dict.fromkeys(r["method"] for r in rows):
+        for method in methods:
             r = [x for x in rows if x["scene"] == name and x["method"] == method and x["converged"]]
             if r:
                 ax.loglog([x["seconds"] for x in r], [max(x["err_p0"], 1e-16) for x in r],
-                          "o-" if method.startswith("FEM") else "s--", ms=4, label=method)
-        ax.set_title(name)
+                          "o-" if method.startswith("FEM") else "s--", ms=4, label=method,
+                          color=colors[method])
+        ax.set_title(name, fontsize="medium")
         ax.set_xlabel("solve time [s]")
-        ax.grid(alpha=0.3, which="both")
+        ax.grid(alpha=0.3, which="major")
     axes[0][0].set_ylabel(r"relative error of $p_0$")
-    axes[0][-1].legend(fontsize="small", loc="upper left", bbox_to_anchor=(1.0, 1.0))
-    plotting.save(fig, str(out / "work_precision"))
+    handles = [plt.Line2D([], [], color=colors[m], marker="o" if m.startswith("FEM") else "s",
+                          ls="-" if m.startswith("FEM") else "--") for m in methods]
+    fig.legend(handles, methods, loc="center right", fontsize="small")
+    fig.tight_layout(rect=(0, 0, 1 - 1.8 / (3.6 * len(names) + 1.8), 1))
+    for ext in ("png", "pdf"):
+        fig.savefig(out / f"work_precision.{ext}", dpi=150)
 
 
 if __name__ == "__main__":

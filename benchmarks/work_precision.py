@@ -162,7 +162,9 @@ if MPI.COMM_WORLD.rank == 0:
 def cost_growth(cells):
     rows = []
     for ranks in (1, 2):
-        cmd = [sys.executable, "-c", COST_SCRIPT.format(root=str(ROOT), cells=cells)]
+        # two ranks stop at 64000 cells: at 100000 the factorisation crashed (signal 11)
+        these = cells if ranks == 1 else [c for c in cells if c <= 64000]
+        cmd = [sys.executable, "-c", COST_SCRIPT.format(root=str(ROOT), cells=these)]
         if ranks > 1:
             cmd = ["mpirun", "-n", str(ranks), "--allow-run-as-root", "--oversubscribe"] + cmd
         env = dict(os.environ, OMPI_MCA_btl=os.environ.get("OMPI_MCA_btl", "self,vader"))

@@ -92,13 +92,19 @@ class Branch:
     parameter: str
     completed: bool
     points: list
+    folds: list = field(default_factory=list)
 
     def as_dict(self):
-        return {"parameter": self.parameter, "completed": self.completed,
+        return {"parameter": self.parameter, "completed": self.completed, "folds": self.folds,
                 "points": [p.as_dict() for p in self.points]}
 
     def values(self, key):
         return np.array([getattr(p, key) for p in self.points])
+
+    def pieces(self):
+        """The branch split at its folds: Branches on which the parameter is monotone."""
+        cuts = [0] + [f["index"] for f in self.folds] + [len(self.points) - 1]
+        return [Branch(self.parameter, True, self.points[a:b + 1]) for a, b in zip(cuts, cuts[1:])]
 
     def save(self, path, comm=MPI.COMM_WORLD):
         """Write the branch as JSON; Branch.load reads it back."""
@@ -116,6 +122,12 @@ class Branch:
         return obj
 
 
+# The closure residual (the redundant row, see ShapeSolver) of a genuine solution sits at
+# round-off, 1e-13 on moderate shapes and 1e-7 where a stomatocyte's inner pole is barely
+# resolved; spurious solutions with a cone at the far pole show 1e-1.
+CLOSURE_TOL = 1e-5
+
+
 def result_of(solver: ShapeSolver, converged, reason, its, seconds, notes=()):
     """Collect a Result from the solver's current state, with its shape diagnostics."""
     s = solver.scene
@@ -126,6 +138,14 @@ def result_of(solver: ShapeSolver, converged, reason, its, seconds, notes=()):
     fixed = ["area", "reduced_volume" if s.p_ext is None else "p_ext",
              "w" if s.angular_momentum is None else "angular_momentum"]
     shape = diagnostics.shape_report(prof, s.radius)
+    closure = solver.closure_residual()
+    notes = list(notes)
+    if converged and not abs(closure) < CLOSURE_TOL:
+        # Newton solved every other equation, but the redundant one fails: not a closed
+        # smooth shape (e.g. a cone at the far pole), a spurious discrete solution
+        converged, reason = False, "CLOSURE_FAILED"
+        notes.append(f"the closure residual {closure:.2e} exceeds {CLOSURE_TOL:g}: Newton "
+                     f"converged to a spurious discrete solution (no smooth closed profile)")
     return Result(
         necks=shape["necks"], self_intersecting=shape["self_intersecting"],
         notes=list(notes) + shape["notes"],
@@ -136,7 +156,7 @@ def result_of(solver: ShapeSolver, converged, reason, its, seconds, notes=()):
         bending_energy=solver.bending_energy(), moment_of_inertia=inertia,
         angular_momentum=reals["w"] * inertia, fixed=fixed,
         effective_energy=solver.bending_energy() - reals["w"] ** 2 / 2 * inertia,
-        closure_residual=solver.closure_residual(),
+        closure_residual=closure,
         cells=s.cells, degree=s.degree, ranks=solver.comm.size, solve_seconds=seconds,
         terms=list(solver.terms),
         profile={k: prof[k].tolist() for k in ("s", "r", "z", "psi", "kappa")})
@@ -284,6 +304,105 @@ def branch(scene: Scene, parameter, start, stop, step, guess="oblate", amplitude
     return Branch(parameter=name, completed=True, points=points)
 
 
+def arclength(scene: Scene, parameter, start, stop, ds, guess="oblate", amplitude=0.1,
+              comm=MPI.COMM_WORLD, max_points=400, min_ds=None, max_ds=None, bounds=None,
+              progress=None):
+    """Pseudo-arclength continuation of `parameter` ('reduced_volume' or 'w') from start.
+
+    The parameter becomes an unknown, and the condition <t, X - X_pred> = 0 on the
+    secant tangent t of the last two points closes the system, so a branch passes
+    through folds, where the parameter turns back. ds is the arclength step (in the
+    parameter's units near the start), halved on failure (down to min_ds, default
+    ds / 256) and grown by 1.5 after easy steps (up to max_ds, default 4 ds). The branch
+    ends when the parameter reaches stop (then a last point sits on stop), leaves bounds
+    (default: between start and stop; past a fold the branch runs back), or after
+    max_points. Folds are reported with their location; Branch.pieces() splits there.
+    """
+    name = PARAMETERS.get(parameter)
+    if name not in ("reduced_volume", "w"):
+        raise InputError(f"unknown continuation parameter {parameter!r}")
+    if not (ds > 0 and math.isfinite(ds)):
+        raise InputError(f"ds must be a positive number, got {ds!r}")
+    min_ds, max_ds = min_ds or ds / 256, max_ds or 4 * ds
+    sign = 1.0 if stop >= start else -1.0
+    first = scene.with_(**{name: start})
+    terms = set(ShapeSolver.terms_of(first)) | set(ShapeSolver.terms_of(scene.with_(**{name: stop})))
+    solver = ShapeSolver(first, comm, terms=[t for t in ALL_TERMS if t in terms])
+    R2 = first.radius**2
+    unit = (lambda v: v) if name == "reduced_volume" else (lambda v: v * R2)  # noqa: E731
+    value = (lambda res: res.reduced_volume) if name == "reduced_volume" else \
+        (lambda res: res.w)  # noqa: E731
+
+    def with_lam(X, lam):
+        if solver.is_last:
+            X.getArray()[solver.n_owned + 4] = lam
+        return X
+
+    # two points by natural continuation
+    points, folds = [], []
+    res = solve(first, guess, amplitude, comm, solver)
+    if not res.converged:
+        return Branch(parameter=name, completed=False, points=[res])
+    points.append(res)
+    X0 = with_lam(solver.state(), unit(start))
+    h = sign * ds
+    second = first.with_(**{name: start + h})
+    solver.set_parameters(second)
+    res = result_of(solver, *solver.solve())
+    if not res.converged:
+        return Branch(parameter=name, completed=False, points=points + [res])
+    points.append(res)
+    X1 = with_lam(solver.state(), unit(start + h))
+    # arclength in the solver's weighted norm, scaled so that step is in the parameter's
+    # units at the start
+    d01 = X1.copy()
+    d01.axpy(-1.0, X0)
+    per_unit = math.sqrt(solver._arc_dot(d01, d01)) / ds
+    step = ds
+    lo, hi = bounds if bounds is not None else sorted((start, stop))
+    completed = False
+    while len(points) < max_points:
+        t = X1.copy()
+        t.axpy(-1.0, X0)
+        t.scale(1.0 / math.sqrt(solver._arc_dot(t, t)))
+        pred = X1.copy()
+        pred.axpy(step * per_unit, t)
+        solver.set_arclength(name, t, pred)
+        solver.set_state(pred)
+        converged, reason, its, seconds = solver.solve()
+        if not converged:
+            solver.set_arclength(None, None, None)
+            step /= 2
+            if step < min_ds:
+                solver.set_state(X1)
+                points[-1].notes.append(f"arclength continuation stopped: no solution within "
+                                        f"{2 * step:.3g} of this point ({reason})")
+                break
+            continue
+        X2 = solver.state()
+        solver.set_arclength(None, None, None)
+        res = result_of(solver, converged, reason, its, seconds)
+        v1, v2 = value(points[-1]), value(res)
+        if (v1 - value(points[-2])) * (v2 - v1) < 0:  # the parameter turned back
+            folds.append({"index": len(points) - 1, name: v1,
+                          "note": f"fold: the branch turns at {name} = {v1:.6g}"})
+        reached = (v2 - stop) * sign >= 0 and (v2 - v1) * sign > 0
+        if reached or not (lo - 1e-12 <= v2 <= hi + 1e-12):
+            if reached:
+                solver.set_state(X1)  # the last point on stop, by natural continuation
+                solver.set_parameters(first.with_(**{name: stop}))
+                end = result_of(solver, *solver.solve())
+                points.append(end)
+                completed = end.converged
+            break
+        points.append(res)
+        if progress:
+            progress(len(points), max_points, res)
+        X0, X1 = X1, X2
+        step = min(max_ds, step * 1.5) if its <= 4 else step
+    return Branch(parameter=name, completed=completed, points=points, folds=folds)
+
+
 def points_at(scene: Scene, targets, start=0.95, guess="oblate", amplitude=0.1,
               comm=MPI.COMM_WORLD):
     """The branch through `start` at the reduced volumes `targets` (in their order).
@@ -345,7 +464,8 @@ def load(path):
             d = json.load(f)
         if "points" in d:
             return Branch(parameter=d["parameter"], completed=d["completed"],
-                          points=[Result.from_dict(p) for p in d["points"]])
+                          points=[Result.from_dict(p) for p in d["points"]],
+                          folds=d.get("folds", []))
         return Result.from_dict(d)
     except (OSError, ValueError, KeyError, TypeError) as e:
         raise InputError(f"cannot read {path}: {e}") from None

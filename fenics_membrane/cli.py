@@ -37,6 +37,9 @@ def _physics(p, with_volume):
                    help="initial guess: spheroid of the requested Vhat, or sphere + amplitude S2")
     p.add_argument("--guess-amplitude", type=float, default=0.1,
                    help="amplitude of S2 for --guess sphere-s2 (> 0 prolate, < 0 oblate)")
+    p.add_argument("--guess-harmonics", metavar="L:A,...",
+                   help="start from the sphere plus sum A P_L(cos theta), e.g. 2:-0.2,3:0.2 "
+                        "(odd L break the up-down symmetry: 2:-0.2,3:0.2 gives a stomatocyte)")
     p.add_argument("--start", metavar="FILE",
                    help="start from a solve or branch JSON (its last converged point)")
     p.add_argument("--cells", type=int, default=256, help="cells of the 1D mesh (default 256)")
@@ -63,6 +66,10 @@ def parser():
     b.add_argument("--to", dest="stop_value", type=float, required=True)
     b.add_argument("--step", type=float, required=True, help="positive step size")
     b.add_argument("--csv", metavar="FILE", help="write the branch as CSV, one row per point")
+    b.add_argument("--method", choices=["natural", "arclength"], default="natural",
+                   help="natural-parameter continuation (default), or pseudo-arclength, "
+                        "which passes folds (--step is then the first arclength step)")
+    b.add_argument("--max-points", type=int, default=400, help="arclength: at most this many")
     d = sub.add_parser("discover", help="distinct solutions at one scene, by deflation")
     _physics(d, with_volume=True)
     d.add_argument("--max-solutions", type=int, default=12)
@@ -151,6 +158,16 @@ def run(argv):
                   p_ext=args.p_ext,
                   angular_momentum=args.angular_momentum)
     guess = api.load_start(args.start) if args.start else args.guess
+    if args.guess_harmonics and not args.start:
+        from . import guesses
+        try:
+            amps = {int(k): float(v) for k, v in
+                    (item.split(":") for item in args.guess_harmonics.split(","))}
+        except ValueError:
+            raise InputError(f"--guess-harmonics wants L:A,... got {args.guess_harmonics!r}")
+        if any(l < 1 for l in amps) or not all(math.isfinite(a) for a in amps.values()):
+            raise InputError("--guess-harmonics: degrees L >= 1 and finite amplitudes")
+        guess = guesses.sphere_harmonics(amps, scene.area)
     if args.command == "discover":
         return _discover(args, scene, comm, quiet)
     if args.command == "solve":
@@ -175,13 +192,22 @@ def run(argv):
             print(f"\r point {i + 1}/{n}  {args.parameter}={getattr(res, name):.6g}  "
                   f"its={res.newton_iterations}", end="", file=sys.stderr, flush=True)
 
-    br = api.branch(scene, args.parameter, args.start_value, args.stop_value, args.step,
-                    guess, args.guess_amplitude, comm, progress=progress)
+    if args.method == "arclength":
+        if scene.p_ext is not None or scene.angular_momentum is not None:
+            raise InputError("--method arclength works at given Vhat and w")
+        br = api.arclength(scene, args.parameter, args.start_value, args.stop_value, args.step,
+                           guess, args.guess_amplitude, comm, max_points=args.max_points,
+                           progress=progress)
+    else:
+        br = api.branch(scene, args.parameter, args.start_value, args.stop_value, args.step,
+                        guess, args.guess_amplitude, comm, progress=progress)
     if not quiet:
         if sys.stderr.isatty():
             print(file=sys.stderr)
         for res in br.points:
             print(res.summary())
+        for fold in br.folds:
+            print(fold["note"])
         print(f"branch {'completed' if br.completed else 'NOT completed'}: "
               f"{len(br.points)} points")
     _notes(br.points, comm)

@@ -133,10 +133,10 @@ def discover(scene: Scene, starts=None, max_solutions=12, per_start=4, comm=MPI.
             reason = "CONVERGED_DEFLATED_NEWTON"
             res = api.result_of(solver, True, reason, its, seconds,
                                 [f"found from the start '{name}' with {len(found)} deflated"])
-            if not (abs(res.area / scene.area - 1) < 1e-8
+            engine.add(solver.state())  # deflate spurious solutions too, then skip them
+            if not (res.converged and abs(res.area / scene.area - 1) < 1e-8
                     and abs(res.reduced_volume - scene.reduced_volume) < 1e-8):
-                break
-            engine.add(solver.state())
+                continue
             found.append(res)
             if progress:
                 progress(len(found), name, res)

@@ -39,7 +39,7 @@ from . import compat
 from .scene import Scene
 
 PSI, KAPPA, R = 0, 1, 2
-REALS = ("L", "p0", "p_ext", "w")
+REALS = ("L", "p0", "p_ext", "w", "lam")
 NR = len(REALS)
 ALL_TERMS = ("psi_relation", "r_relation", "tension", "pressure", "bending", "centrifugal")
 
@@ -107,7 +107,10 @@ class ShapeSolver:
 
         c = lambda v: fem.Constant(self.msh, PETSc.ScalarType(v))  # noqa: E731
         # The reals, each wrapped once in a ufl.variable so that ufl.diff finds it.
-        self._real_consts = [c(1.0), c(0.0), c(0.0), c(self.unit.w)]
+        # lam: the continuation parameter of pseudo-arclength continuation (unit scale);
+        # outside of it, its row is lam = 0 and nothing depends on it.
+        self._real_consts = [c(1.0), c(0.0), c(0.0), c(self.unit.w), c(0.0)]
+        self.arclength = None
         self._real_vars = [ufl.variable(k) for k in self._real_consts]
         self.rho, self.c_kappa = c(self.unit.rho), c(self.unit.c_kappa)
         # terms: the scene's own, or more (a branch in w that starts at w = 0 needs the
@@ -144,7 +147,7 @@ class ShapeSolver:
     def _build_forms(self, jit):
         psi, kappa, r = ufl.split(self.u)
         chi, xi, eta = ufl.TestFunctions(self.W)
-        L, p0, p_ext, w = self._real_vars
+        L, p0, p_ext, w, _ = self._real_vars
         # One quadrature degree for every form, so that the Jacobian is the exact
         # derivative of the discrete residual (UFL's estimates differ between a form and
         # its derivative). 5k + 2 integrates r kappa^3 xi exactly; sin and cos of psi get
@@ -279,7 +282,7 @@ class ShapeSolver:
     @property
     def reals(self):
         """L, p0, p_ext, w in the scene's units."""
-        L, p0, p_ext, w = (float(k.value) for k in self._real_consts)
+        L, p0, p_ext, w, _ = (float(k.value) for k in self._real_consts)
         return {"L": L * self.R, "p0": p0 / self.R**2, "p_ext": p_ext / self.R**3,
                 "w": w / self.R**2}
 
@@ -379,25 +382,74 @@ class ShapeSolver:
         """
         u = self.unit
         funcs = np.array([self._scalar(f) for f in self.g_forms])
-        L, p0, p_ext, w = (float(k.value) for k in self._real_consts)
-        g = funcs - [math.pi, u.area, u.volume, 0.0]
+        L, p0, p_ext, w, lam = (float(k.value) for k in self._real_consts)
+        g = np.append(funcs - [math.pi, u.area, u.volume, 0.0], lam)
         if rows:
-            drow = np.array([self._assemble_owned(f) for f in self.g_rows])
-            corner = np.array([[self._scalar(f) for f in row] for row in self.g_corner])
+            drow = np.array([self._assemble_owned(f) for f in self.g_rows]
+                            + [np.zeros(self.n_owned)])
+            corner = np.array([[self._scalar(f) for f in row] for row in self.g_corner]
+                              + [[0, 0, 0, 0, 1]], dtype=float)
+        arc = self.arclength
         if u.p_ext is not None:  # a given pressure in place of the volume
             g[2] = p_ext - u.p_ext
             if rows:
-                drow[2], corner[2] = 0.0, [0, 0, 1, 0]
-        if u.angular_momentum is None:  # a given w
-            g[3] = w - u.w
+                drow[2], corner[2] = 0.0, [0, 0, 1, 0, 0]
+        elif arc and arc["parameter"] == "reduced_volume":  # V = (4 pi / 3) lam
+            g[2] = funcs[2] - 4 * math.pi / 3 * lam
             if rows:
-                drow[3], corner[3] = 0.0, [0, 0, 0, 1]
+                corner[2][4] = -4 * math.pi / 3
+        if u.angular_momentum is None:  # a given w
+            target = lam if arc and arc["parameter"] == "w" else u.w
+            g[3] = w - target
+            if rows:
+                drow[3], corner[3] = 0.0, [0, 0, 0, 1, -1 if target is lam else 0]
         else:  # a given angular momentum J = w I, w unknown
             g[3] = w * funcs[3] - u.angular_momentum
             if rows:
                 drow[3] *= w
-                corner[3] = [w * corner[3][0], 0, 0, funcs[3]]
+                corner[3] = [w * corner[3][0], 0, 0, funcs[3], 0]
+        if arc:  # the arclength condition <t, X - X_pred> = 0 in place of lam = 0
+            g[4] = self._arc_dot(arc["tangent"], self._current(), arc["predictor"])
+            if rows:
+                drow[4] = arc["tangent"].getArray(readonly=True)[: self.n_owned] * arc["wf"]
+                corner[4] = self._bcast_reals(arc["tangent"])
         return (g, drow, corner) if rows else g
+
+    # -- pseudo-arclength -------------------------------------------------------------
+
+    def _bcast_reals(self, V):
+        x = V.getArray(readonly=True)
+        return np.array(self.comm.bcast(x[self.n_owned:].copy() if self.is_last else None,
+                                        root=self.comm.size - 1))
+
+    def _current(self):
+        self._get_into(self.X)
+        return self.X
+
+    def _arc_dot(self, t, X, Y=None):
+        """<t, X - Y>: the fields weighted by 1 / (number of field unknowns), the reals by 1."""
+        wf = 1.0 / self.n_fields
+        d = X.copy()
+        if Y is not None:
+            d.axpy(-1.0, Y)
+        a, b = t.getArray(readonly=True), d.getArray(readonly=True)
+        fields = self.comm.allreduce(float(a[: self.n_owned] @ b[: self.n_owned]))
+        return wf * fields + float(self._bcast_reals(t) @ self._bcast_reals(d))
+
+    def set_arclength(self, parameter, tangent, predictor):
+        """Pose the pseudo-arclength problem: parameter ('reduced_volume' or 'w') becomes
+        the unknown lam, and <tangent, X - predictor> = 0 is added. None clears it."""
+        if parameter is None:
+            self.arclength = None
+            self._real_consts[4].value = 0.0
+            return
+        self.arclength = {"parameter": parameter, "tangent": tangent, "predictor": predictor,
+                          "wf": 1.0 / self.n_fields}
+
+    def lam_of(self, scene):
+        """The unit-scale continuation parameter of a scene."""
+        return scene.reduced_volume if self.arclength["parameter"] == "reduced_volume" \
+            else self.unit.w
 
     def constraint_values(self):
         """turning - pi, area - A, volume - V (or p_ext - given), w - given (or w I - J)."""
@@ -474,7 +526,7 @@ class ShapeSolver:
         """Newton from the current state. Returns (converged, reason, iterations, seconds)."""
         self._get_into(self.X)
         if self._scaled_atol:
-            L, p0, p_ext, w = (abs(float(k.value)) for k in self._real_consts)
+            L, p0, p_ext, w, _ = (abs(float(k.value)) for k in self._real_consts)
             scale = max(1.0, p0, p_ext, self.unit.rho * w**2, self.unit.c_kappa)
             floor = ROUNDOFF * self.n_global**1.5
             self.snes.setTolerances(atol=max(ATOL, floor) * scale)

@@ -63,3 +63,24 @@ def test_demo_convergence(tmp_path):
             orders[int(f[0])] = float(f[4])  # the last order per degree
     assert abs(orders[1] - 2) < 0.1 and abs(orders[2] - 4) < 0.1
     assert abs(orders[3] - 6) < 0.2 and abs(orders[4] - 8) < 0.2
+
+
+def test_demo_energy_crossings(tmp_path):
+    p = subprocess.run([sys.executable, str(ROOT / "demos/demo_energy_crossings.py"), "--cells", "32",
+                        "--out", str(tmp_path)], capture_output=True, text=True, timeout=600)
+    assert p.returncode == 0, p.stderr
+    got = [float(line.split("Vhat = ")[1].split()[0]) for line in p.stdout.splitlines()
+           if "cross at" in line]
+    assert len(got) == 2 and abs(got[0] - 0.652) < 0.003 and abs(got[1] - 0.592) < 0.003
+    assert "fold" in p.stdout and (tmp_path / "energy_crossings.png").exists()
+
+
+def test_demo_w4_discover(tmp_path):
+    p = subprocess.run([sys.executable, str(ROOT / "demos/demo_w4_discover.py"), "--cells", "64",
+                        "--out", str(tmp_path)], capture_output=True, text=True, timeout=600)
+    assert p.returncode == 0, p.stderr
+    assert "distinct solutions at w = 4" in p.stdout and "sand watch" in p.stdout
+    rows = [line.split() for line in p.stdout.splitlines() if line.startswith(" 0.7")]
+    assert len(rows) == 3  # 0.712 and 0.758 (Fig. 7), 0.75 (Fig. 8)
+    assert all(matches_printed(float(r[1]), float(r[2])) for r in rows)
+    assert (tmp_path / "w4_branches.pdf").exists()

@@ -75,6 +75,12 @@ def parser():
     d.add_argument("--max-solutions", type=int, default=12)
     d.add_argument("--per-start", type=int, default=4,
                    help="deflated solves from each start before the next (default 4)")
+    w = sub.add_parser("sweep", help="a grid of (w, Vhat), spread over the MPI ranks")
+    _physics(w, with_volume=False)
+    w.add_argument("--w-values", required=True, metavar="W,...", help="comma-separated w")
+    w.add_argument("--reduced-volumes", required=True, metavar="V,...",
+                   help="comma-separated Vhat, reached by continuation from 0.95")
+    w.add_argument("--csv", metavar="FILE", help="write one row per grid point")
     f = sub.add_parser("plot", help="figures (PNG and PDF) of a solve or branch JSON")
     f.add_argument("file", help="a solve or branch JSON")
     f.add_argument("--out", metavar="STEM", help="file name stem (default: the JSON's)")
@@ -132,6 +138,8 @@ def run(argv):
     comm = MPI.COMM_WORLD
     if args.command in ("plot", "export"):
         return _post(args, api, comm)
+    if args.command == "sweep":
+        return _sweep(args, api, comm)
     if args.command == "discover" and args.reduced_volume is None:
         raise InputError("discover needs --reduced-volume")
     quiet = args.quiet or comm.rank != 0
@@ -216,6 +224,42 @@ def run(argv):
     if args.csv:
         api.save_csv(br, args.csv, comm)
     return 0 if br.completed else 1
+
+
+def _floats(text, name):
+    try:
+        vals = [float(x) for x in text.split(",") if x.strip()]
+    except ValueError:
+        raise InputError(f"{name} wants comma-separated numbers, got {text!r}")
+    if not vals or not all(math.isfinite(v) for v in vals):
+        raise InputError(f"{name} wants finite numbers, got {text!r}")
+    return vals
+
+
+def _sweep(args, api, comm):
+    import json
+    from .scene import Scene
+    from . import sweep
+    ws = _floats(args.w_values, "--w-values")
+    vs = _floats(args.reduced_volumes, "--reduced-volumes")
+    scene = Scene(reduced_volume=max(vs), rho=args.rho, c_kappa=args.c_kappa, area=args.area,
+                  cells=args.cells, degree=args.degree, grading=args.grading)
+    for v in vs:
+        scene.with_(reduced_volume=v)  # validates
+    res = sweep.sweep(scene, ws, vs, args.guess, comm=comm)
+    points = [p for row in res["points"] for p in row if p is not None]
+    if comm.rank == 0 and not args.quiet:
+        for w, row in zip(res["w"], res["points"]):
+            print(f"w = {w:g}: " + "  ".join(
+                f"{v:g}: {'-' if p is None else f'p0={p.p0:.8g}'}" for v, p in zip(vs, row)))
+        print(f"{len(points)} of {len(ws) * len(vs)} grid points on {comm.size} rank(s)")
+    if args.json and comm.rank == 0:
+        with open(args.json, "w") as fh:
+            json.dump(sweep.as_dict(res), fh)
+    if args.csv:
+        api.save_csv(points, args.csv, comm)
+    comm.Barrier()
+    return 0 if len(points) == len(ws) * len(vs) else 1
 
 
 def _discover(args, scene, comm, quiet):

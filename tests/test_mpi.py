@@ -52,3 +52,14 @@ def test_branch_matches_serial():
     ser = branch(*args, guess="oblate", comm=MPI.COMM_SELF)
     ok = par.completed and ser.completed and len(par.points) == len(ser.points) == 3
     assert_collective(ok and all(_agree(a, b) for a, b in zip(par.points, ser.points)))
+
+
+def test_sweep_spread_over_ranks_matches_serial():
+    """Each rank solves its share of w on its own communicator; the result is the same."""
+    from fenics_membrane.sweep import sweep
+    sc = Scene(cells=48, degree=3)
+    par = sweep(sc, [0.0, 2.0, 4.0], [0.9, 0.8], "oblate", comm=MPI.COMM_WORLD)
+    ser = sweep(sc, [0.0, 2.0, 4.0], [0.9, 0.8], "oblate", comm=MPI.COMM_SELF)
+    ok = all(a is not None and b is not None and _agree(a, b)
+             for ra, rb in zip(par["points"], ser["points"]) for a, b in zip(ra, rb))
+    assert_collective(ok and len(par["points"]) == 3)

@@ -1,0 +1,41 @@
+"""Many independent solves at once: a sweep over (w, Vhat), spread over MPI ranks.
+
+Each rank solves its share of the w values on its own communicator (MPI_COMM_SELF):
+for each w, a branch in Vhat from `start` through the grid, by natural continuation
+from the named guess. Rank 0 gathers everything into one result, in grid order. This
+is how a phase diagram is drawn: run it under mpirun -n P.
+"""
+
+from mpi4py import MPI
+
+from . import api
+from .scene import Scene
+
+
+def sweep(scene: Scene, w_values, vhat_values, guess="oblate", start=0.95, comm=MPI.COMM_WORLD,
+          progress=None):
+    """Results for every (w, Vhat) on the grid; None where a branch did not reach it.
+
+    Returns {"w": [...], "reduced_volume": [...], "points": [[Result or None per Vhat]
+    per w]} on every rank.
+    """
+    w_values, vhat_values = [float(w) for w in w_values], [float(v) for v in vhat_values]
+    mine = {}
+    for i in range(comm.rank, len(w_values), comm.size):
+        sc = scene.with_(w=w_values[i])
+        _, pts = api.points_at(sc, vhat_values, start, guess, comm=MPI.COMM_SELF)
+        mine[i] = [p.as_dict() if p is not None else None for p in pts]
+        if progress:
+            progress(i, len(w_values), w_values[i])
+    gathered = comm.allgather(mine)
+    rows = {}
+    for part in gathered:
+        rows.update(part)
+    points = [[api.Result.from_dict(d) if d else None for d in rows[i]]
+              for i in range(len(w_values))]
+    return {"w": w_values, "reduced_volume": vhat_values, "points": points}
+
+
+def as_dict(result):
+    return {"w": result["w"], "reduced_volume": result["reduced_volume"],
+            "points": [[p.as_dict() if p else None for p in row] for row in result["points"]]}

@@ -370,6 +370,13 @@ def arclength(scene: Scene, parameter, start, stop, ds, guess="oblate", amplitud
         solver.set_arclength(name, t, pred)
         solver.set_state(pred)
         converged, reason, its, seconds = solver.solve()
+        if converged:
+            # a corrector that wandered far from the predictor may have jumped branches:
+            # take it as a failed step
+            jump = solver.state()
+            jump.axpy(-1.0, X1)
+            if its > 10 or math.sqrt(solver._arc_dot(jump, jump)) > 2 * step * per_unit:
+                converged, reason = False, f"corrector left the step ({its} its)"
         if not converged:
             solver.set_arclength(None, None, None)
             step /= 2

@@ -423,8 +423,12 @@ class ShapeSolver:
                                         root=self.comm.size - 1))
 
     def _current(self):
-        self._get_into(self.X)
-        return self.X
+        """The current unknowns in a scratch vector (SNES read-locks its own X while it
+        evaluates the residual)."""
+        if not hasattr(self, "_scratch"):
+            self._scratch = self.X.duplicate()
+        self._get_into(self._scratch)
+        return self._scratch
 
     def _arc_dot(self, t, X, Y=None):
         """<t, X - Y>: the fields weighted by 1 / (number of field unknowns), the reals by 1."""

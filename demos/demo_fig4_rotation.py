@@ -22,7 +22,7 @@ import numpy as np
 root = pathlib.Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(root))  # run from a checkout, installed or not
 
-from fenics_membrane import Scene, branch  # noqa: E402
+from fenics_membrane import Scene, branch, plotting  # noqa: E402
 
 parser = argparse.ArgumentParser(description="Fig. 4: the disc branch continued in w")
 parser.add_argument("--cells", type=int, default=64)
@@ -57,25 +57,10 @@ for w, p0, pe in zip(table["w"], table["p0"], table["p_ext"]):
 
 # The profiles at a few w, with equal axes.
 
-try:
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-except ImportError:
-    raise SystemExit(0)
-
-fig, ax = plt.subplots(figsize=(8, 3.5))
-for w in (0, 8, 32, 128):
-    r, z = np.array(at[w].profile["r"]), np.array(at[w].profile["z"])
-    line, = ax.plot(r, z, label=f"w = {w:g}")
-    ax.plot(-r, z, color=line.get_color())
-ax.set_aspect("equal")
-ax.set_xlabel("r")
-ax.set_ylabel("z")
+plt = plotting._pyplot()
+ax = plotting.plot_profiles([at[w] for w in (0, 8, 32, 128)], label="w")
 ax.set_title("Vhat = 0.51, disc branch under rotation")
-ax.legend(fontsize="small", loc="upper left", bbox_to_anchor=(1.0, 1.0))
 out = pathlib.Path(args.out)
 out.mkdir(parents=True, exist_ok=True)
-fig.tight_layout()
-fig.savefig(out / "fig4_profiles.png", dpi=150)
-print(f"wrote {out / 'fig4_profiles.png'}")
+for name in plotting.save(ax.figure, str(out / "fig4_profiles")):
+    print(f"wrote {name}")

@@ -34,7 +34,7 @@ import numpy as np
 root = pathlib.Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(root))  # run from a checkout, installed or not
 
-from fenics_membrane import Scene, points_at  # noqa: E402
+from fenics_membrane import Scene, plotting, points_at  # noqa: E402
 
 # The discretisation can be coarsened for a quick run (the tests do so).
 
@@ -76,26 +76,12 @@ for shape, (t, points) in rows.items():
 # The profiles, as in the paper's figures: z against r, mirrored about the axis,
 # with equal axes so that the shapes are not distorted.
 
-try:
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-except ImportError:
-    raise SystemExit(0)
-
-fig, axes = plt.subplots(1, 2, figsize=(11, 5), gridspec_kw={"width_ratios": [2.6, 1]})
+plt = plotting._pyplot()
+fig, axes = plt.subplots(1, 2, figsize=(12, 5), gridspec_kw={"width_ratios": [1.6, 1]})
 for ax, (shape, (t, points)) in zip(axes, rows.items()):
-    for p in points:
-        r, z = np.array(p.profile["r"]), np.array(p.profile["z"])
-        line, = ax.plot(r, z, label=f"Vhat = {p.reduced_volume:.3f}")
-        ax.plot(-r, z, color=line.get_color())
-    ax.set_aspect("equal")
-    ax.set_xlabel("r")
-    ax.set_ylabel("z")
+    plotting.plot_profiles(points, ax=ax)
     ax.set_title(f"{shape}, w = 0")
-    ax.legend(fontsize="x-small", loc="upper left", bbox_to_anchor=(1.0, 1.0))
 out = pathlib.Path(args.out)
 out.mkdir(parents=True, exist_ok=True)
-fig.tight_layout()
-fig.savefig(out / "table1_profiles.png", dpi=150)
-print(f"wrote {out / 'table1_profiles.png'}")
+for name in plotting.save(fig, str(out / "table1_profiles")):
+    print(f"wrote {name}")

@@ -135,6 +135,7 @@ def result_of(solver: ShapeSolver, converged, reason, its, seconds, notes=()):
     prof = solver.profile()
     reals = solver.reals
     inertia = solver.moment_of_inertia()
+    energy = solver.bending_energy()
     fixed = ["area", "reduced_volume" if s.p_ext is None else "p_ext",
              "w" if s.angular_momentum is None else "angular_momentum"]
     shape = diagnostics.shape_report(prof, s.radius)
@@ -153,9 +154,9 @@ def result_of(solver: ShapeSolver, converged, reason, its, seconds, notes=()):
         p0=reals["p0"], p_ext=reals["p_ext"], length=reals["L"],
         reduced_volume=3 * volume / (4 * math.pi * (area / (4 * math.pi)) ** 1.5),
         area=area, volume=volume, w=reals["w"], rho=s.rho, c_kappa=s.c_kappa,
-        bending_energy=solver.bending_energy(), moment_of_inertia=inertia,
+        bending_energy=energy, moment_of_inertia=inertia,
         angular_momentum=reals["w"] * inertia, fixed=fixed,
-        effective_energy=solver.bending_energy() - reals["w"] ** 2 / 2 * inertia,
+        effective_energy=energy - reals["w"] ** 2 / 2 * inertia,
         closure_residual=closure,
         cells=s.cells, degree=s.degree, ranks=solver.comm.size, solve_seconds=seconds,
         terms=list(solver.terms),

@@ -37,11 +37,6 @@ def form(a, jit=None):
     return fem.form(a, **{key: jit})
 
 
-def petsc_vec(u):
-    """The PETSc vector that wraps a Function's values (owned and ghosts)."""
-    return u.vector if OLD else u.x.petsc_vec
-
-
 def scatter_forward(u):
     """Update the ghost values of a Function from their owners."""
     u.x.scatter_forward()

@@ -35,9 +35,6 @@ class Deflation:
         pc.setType("lu")
         pc.setFactorSolverType(solver.snes.getKSP().getPC().getFactorSolverType())
 
-    def _dot(self, a, b):
-        return a.dot(b)
-
     def factor(self, X, d):
         """1 / (1 - grad(M) . d / M) at X for the step d (1 when nothing is known)."""
         if not self.known:
@@ -46,10 +43,10 @@ class Deflation:
         for Y in self.known:
             e = X.copy()
             e.axpy(-1.0, Y)
-            n2 = self._dot(e, e)
+            n2 = e.dot(e)
             n = np.sqrt(n2)
             m = n ** -self.power + self.shift
-            s += -self.power * self._dot(e, d) / (n ** (self.power + 2) * m)
+            s += -self.power * e.dot(d) / (n ** (self.power + 2) * m)
         return 1.0 / (1.0 - s)
 
     def merit(self, X, F):

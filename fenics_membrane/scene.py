@@ -1,7 +1,7 @@
 """A scene: the physical parameters of one equilibrium problem and its discretisation."""
 
 import math
-from dataclasses import asdict, dataclass, fields, replace
+from dataclasses import asdict, dataclass, replace
 
 FOUR_PI = 4 * math.pi
 
@@ -83,7 +83,3 @@ class Scene:
 
     def as_dict(self):
         return asdict(self)
-
-    @classmethod
-    def parameter_names(cls):
-        return [f.name for f in fields(cls)]

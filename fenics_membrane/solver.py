@@ -179,8 +179,6 @@ class ShapeSolver:
         self.g_corner = [[compiled(ufl.diff(gi, v)) for v in self._real_vars] for gi in g]
         self.energy_form = compiled(forms.bending_energy(psi, kappa, r, L, self.c_kappa, dx))
         self.inertia_form = self.g_forms[3]
-        self.n_forms = 3 + sum(f is not None for f in self.F_cols + self.g_rows
-                               + sum(self.g_corner, []))
 
     # -- layout -----------------------------------------------------------------------
 
@@ -449,11 +447,6 @@ class ShapeSolver:
             return
         self.arclength = {"parameter": parameter, "tangent": tangent, "predictor": predictor,
                           "wf": 1.0 / self.n_fields}
-
-    def lam_of(self, scene):
-        """The unit-scale continuation parameter of a scene."""
-        return scene.reduced_volume if self.arclength["parameter"] == "reduced_volume" \
-            else self.unit.w
 
     def constraint_values(self):
         """turning - pi, area - A, volume - V (or p_ext - given), w - given (or w I - J)."""

@@ -334,18 +334,13 @@ def arclength(scene: Scene, parameter, start, stop, ds, guess="oblate", amplitud
     value = (lambda res: res.reduced_volume) if name == "reduced_volume" else \
         (lambda res: res.w)  # noqa: E731
 
-    def with_lam(X, lam):
-        if solver.is_last:
-            X.getArray()[solver.n_owned + 4] = lam
-        return X
-
     # two points by natural continuation
     points, folds = [], []
     res = solve(first, guess, amplitude, comm, solver)
     if not res.converged:
         return Branch(parameter=name, completed=False, points=[res])
     points.append(res)
-    X0 = with_lam(solver.state(), unit(start))
+    X0 = solver.state(lam=unit(start))
     h = sign * ds
     second = first.with_(**{name: start + h})
     solver.set_parameters(second)
@@ -353,19 +348,19 @@ def arclength(scene: Scene, parameter, start, stop, ds, guess="oblate", amplitud
     if not res.converged:
         return Branch(parameter=name, completed=False, points=points + [res])
     points.append(res)
-    X1 = with_lam(solver.state(), unit(start + h))
+    X1 = solver.state(lam=unit(start + h))
     # arclength in the solver's weighted norm, scaled so that step is in the parameter's
     # units at the start
     d01 = X1.copy()
     d01.axpy(-1.0, X0)
-    per_unit = math.sqrt(solver._arc_dot(d01, d01)) / ds
+    per_unit = math.sqrt(solver.arc_dot(d01, d01)) / ds
     step = ds
     lo, hi = bounds if bounds is not None else sorted((start, stop))
     completed = False
     while len(points) < max_points:
         t = X1.copy()
         t.axpy(-1.0, X0)
-        t.scale(1.0 / math.sqrt(solver._arc_dot(t, t)))
+        t.scale(1.0 / math.sqrt(solver.arc_dot(t, t)))
         pred = X1.copy()
         pred.axpy(step * per_unit, t)
         solver.set_arclength(name, t, pred)
@@ -376,7 +371,7 @@ def arclength(scene: Scene, parameter, start, stop, ds, guess="oblate", amplitud
             # take it as a failed step
             jump = solver.state()
             jump.axpy(-1.0, X1)
-            if its > 10 or math.sqrt(solver._arc_dot(jump, jump)) > 2 * step * per_unit:
+            if its > 10 or math.sqrt(solver.arc_dot(jump, jump)) > 2 * step * per_unit:
                 converged, reason = False, f"corrector left the step ({its} its)"
         if not converged:
             solver.set_arclength(None, None, None)

@@ -298,10 +298,14 @@ class ShapeSolver:
         if scene.p_ext is not None:
             self._real_consts[2].value = self.unit.p_ext
 
-    def state(self):
-        """A copy of the current unknowns (for continuation)."""
+    def state(self, lam=None):
+        """A copy of the current unknowns (for continuation); lam sets the continuation
+        parameter's entry (unit scale), which natural solves leave at 0."""
         self._get_into(self.X)
-        return self.X.copy()
+        X = self.X.copy()
+        if lam is not None and self.is_last:
+            X.getArray()[self.n_owned + REALS.index("lam")] = lam
+        return X
 
     def set_state(self, X):
         X.copy(self.X)
@@ -407,7 +411,7 @@ class ShapeSolver:
                 drow[3] *= w
                 corner[3] = [w * corner[3][0], 0, 0, funcs[3], 0]
         if arc:  # the arclength condition <t, X - X_pred> = 0 in place of lam = 0
-            g[4] = self._arc_dot(arc["tangent"], self._current(), arc["predictor"])
+            g[4] = self.arc_dot(arc["tangent"], self._current(), arc["predictor"])
             if rows:
                 drow[4] = arc["tangent"].getArray(readonly=True)[: self.n_owned] * arc["wf"]
                 corner[4] = self._bcast_reals(arc["tangent"])
@@ -428,7 +432,7 @@ class ShapeSolver:
         self._get_into(self._scratch)
         return self._scratch
 
-    def _arc_dot(self, t, X, Y=None):
+    def arc_dot(self, t, X, Y=None):
         """<t, X - Y>: the fields weighted by 1 / (number of field unknowns), the reals by 1."""
         wf = 1.0 / self.n_fields
         d = X.copy()

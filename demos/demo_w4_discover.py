@@ -36,7 +36,10 @@ for r in found:
           f"F = {r.effective_energy:8.4f}  ({r.notes[0]})")
 
 # Each solution continued through a table's reduced volumes; the one that matches the
-# table at 0.85 is that figure's branch.
+# table at 0.85 is that figure's branch. Four entries (Fig. 7 at 0.62 and 0.85, Fig. 8 at
+# 0.35 and 0.45) differ in the last digit: the paper's midpoint sums underestimate the
+# volume, so its Vhat sit 1e-4 to 5e-4 below the true ones, where our branch meets the
+# printed pair (tests/test_discover.py).
 
 plt = plotting._pyplot()
 fig, axes = plt.subplots(1, 2, figsize=(11, 5))

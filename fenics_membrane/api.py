@@ -47,6 +47,7 @@ class Result:
     effective_energy: float = None
     necks: list = field(default_factory=list)
     self_intersecting: bool = False
+    crosses_axis: bool = False
     notes: list = field(default_factory=list)
     error_estimate: dict = None
     fixed: list = field(default_factory=list)
@@ -149,6 +150,7 @@ def result_of(solver: ShapeSolver, converged, reason, its, seconds, notes=()):
                      f"converged to a spurious discrete solution (no smooth closed profile)")
     return Result(
         necks=shape["necks"], self_intersecting=shape["self_intersecting"],
+        crosses_axis=shape["crosses_axis"],
         notes=list(notes) + shape["notes"],
         converged=bool(converged), reason=reason, newton_iterations=int(its),
         p0=reals["p0"], p_ext=reals["p_ext"], length=reals["L"],
@@ -283,6 +285,8 @@ def branch(scene: Scene, parameter, start, stop, step, guess="oblate", amplitude
             solver.set_state(state)
             solver.set_parameters(scene.with_(**{name: trial}))
             res = result_of(solver, *solver.solve())
+            if res.converged and res.crosses_axis:
+                return _pinched(name, points, res)
             if res.converged:
                 points.append(res)
                 current, state = trial, solver.state()
@@ -303,6 +307,14 @@ def branch(scene: Scene, parameter, start, stop, step, guess="oblate", amplitude
         if progress:
             progress(i, len(values), points[-1])
     return Branch(parameter=name, completed=True, points=points)
+
+
+def _pinched(name, points, res, folds=()):
+    """End a branch at a neck that closed: res, past the pinch, crosses the axis."""
+    res.notes.insert(0, f"branch ends: a neck pinched off between {name} = "
+                        f"{getattr(points[-1], name):.6g} and {getattr(res, name):.6g} "
+                        f"(this last point crosses the axis and is no surface)")
+    return Branch(parameter=name, completed=False, points=points + [res], folds=list(folds))
 
 
 def arclength(scene: Scene, parameter, start, stop, ds, guess="oblate", amplitude=0.1,
@@ -385,6 +397,8 @@ def arclength(scene: Scene, parameter, start, stop, ds, guess="oblate", amplitud
         X2 = solver.state()
         solver.set_arclength(None, None, None)
         res = result_of(solver, converged, reason, its, seconds)
+        if res.crosses_axis:
+            return _pinched(name, points, res, folds)
         v1, v2 = value(points[-1]), value(res)
         if (v1 - value(points[-2])) * (v2 - v1) < 0:  # the parameter turned back
             folds.append({"index": len(points) - 1, name: v1,

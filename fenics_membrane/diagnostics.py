@@ -55,8 +55,9 @@ def _necks(r, radius):
 def shape_report(profile, radius, max_points=1500):
     """Necks, axis crossings and self-intersection of a profile {s, r, z}.
 
-    Returns {necks: [{s, r, depth}], self_intersecting: bool, notes: [str]}, lengths
-    in the scene's units; necks are interior minima of r (see _necks).
+    Returns {necks: [{s, r, depth}], self_intersecting: bool, crosses_axis: bool,
+    notes: [str]}, lengths in the scene's units; necks are interior minima of r (see
+    _necks).
     """
     s, r, z = (np.asarray(profile[k], dtype=float) for k in ("s", "r", "z"))
     notes = []
@@ -66,7 +67,8 @@ def shape_report(profile, radius, max_points=1500):
         if neck["r"] < NECK_CLOSED * radius:
             notes.append(f"neck closing: r = {neck['r']:.3g} at s = {neck['s']:.4g} "
                          f"(below {NECK_CLOSED:g} R); the shape is about to pinch off")
-    if (r[interior] < 0).any():
+    crosses_axis = bool((r[interior] < 0).any())
+    if crosses_axis:
         notes.append(f"the profile crosses the axis (min r = {r.min():.3g}): not a surface")
     step = max(1, len(s) // max_points)
     pts = np.column_stack([r, z])[::step]
@@ -75,4 +77,5 @@ def shape_report(profile, radius, max_points=1500):
     crosses = _segments_cross(pts)
     if crosses:
         notes.append("the profile intersects itself: the membrane passes through itself")
-    return {"necks": necks, "self_intersecting": crosses, "notes": notes}
+    return {"necks": necks, "self_intersecting": crosses, "crosses_axis": crosses_axis,
+            "notes": notes}

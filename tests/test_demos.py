@@ -84,3 +84,16 @@ def test_demo_w4_discover(tmp_path):
     assert len(rows) == 3  # 0.712 and 0.758 (Fig. 7), 0.75 (Fig. 8)
     assert all(matches_printed(float(r[1]), float(r[2])) for r in rows)
     assert (tmp_path / "w4_branches.pdf").exists()
+
+
+def test_demo_fig3_oblate_w4(tmp_path):
+    p = subprocess.run([sys.executable, str(ROOT / "demos/demo_fig3_oblate_w4.py"), "--cells", "48",
+                        "--out", str(tmp_path)], capture_output=True, text=True, timeout=600)
+    assert p.returncode == 0, p.stderr
+    rows = [line.split() for line in p.stdout.splitlines() if line[:6].strip()[:2] == "0."]
+    kinds = [r[5] for r in rows]
+    # oblate from the sphere, then biconcave, then self-intersecting below about 0.41
+    assert kinds == sorted(kinds, key=["oblate", "biconcave", "self-intersecting"].index)
+    crossing = float(next(r for r in rows if r[5] == "self-intersecting")[0])
+    assert 0.39 <= crossing <= 0.41
+    assert (tmp_path / "fig3_surface.png").stat().st_size > 10_000

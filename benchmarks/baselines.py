@@ -115,6 +115,29 @@ class PaperFD:
         return x, False, max_it, time.perf_counter() - t0
 
 
+    def with_p0(self, x, p0, step=0.05, tol=1e-10):
+        """The member with the given p0 of the one-parameter family of solutions through x.
+
+        The scheme's Jacobian is singular at its solutions (the sawtooth of psi on the
+        half nodes is a null vector, with nonzero p0 and p_ext parts), so its solutions
+        come in families. This walks the family from x to p0 in steps of `step`, each by
+        Gauss-Newton on the equations plus p0 = target. Returns (x, converged).
+        """
+        x = np.array(x, dtype=float)
+        pin = np.zeros(len(x))
+        pin[-2] = 1.0
+        for target in np.linspace(x[-2], p0, int(abs(p0 - x[-2]) / step) + 2)[1:]:
+            for _ in range(30):
+                F = np.append(self.residual(x), x[-2] - target)
+                if np.linalg.norm(F) < tol:
+                    break
+                J = np.vstack([approx_derivative(self.residual, x, method="3-point"), pin])
+                x = x + np.linalg.lstsq(J, -F, rcond=None)[0]
+            else:
+                return x, False
+        return x, True
+
+
 class _Astray(Exception):
     pass
 

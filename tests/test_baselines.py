@@ -29,7 +29,7 @@ def test_shooting_agrees_with_the_fem(reference):
 
 def test_paper_fd_converges_at_second_order_on_coarse_grids(reference):
     """Second order from N = 40 to 80. Beyond, the central difference of psi on the
-    half nodes decouples odd and even nodes: a sawtooth in psi becomes a near-null
+    half nodes decouples odd and even nodes: a sawtooth in psi is a null
     vector of the Jacobian and round-off, not the mesh, sets the error (the benchmark
     reports it)."""
     errs = []
@@ -43,3 +43,39 @@ def test_paper_fd_converges_at_second_order_on_coarse_grids(reference):
         errs.append((abs(p0 - reference.p0), abs(pe - reference.p_ext)))
     for k in (0, 1):
         assert 1.8 < math.log2(errs[0][k] / errs[1][k]) < 2.2, errs
+
+
+@pytest.fixture(scope="module")
+def dumbbell():
+    """Fig. 5's first dumbbell at w = 4, Vhat = 0.44 (the prolate shape spun up)."""
+    from fenics_membrane import branch
+    sc = Scene(cells=64)
+    rest = branch(sc, "reduced_volume", 0.95, 0.44, 0.01, guess="prolate")
+    spun = branch(sc.with_(reduced_volume=0.44), "w", 0, 4, 0.5, guess=rest.points[-1])
+    assert rest.completed and spun.completed
+    return spun.points[-1]
+
+
+def test_paper_fd_solutions_come_in_families(dumbbell):
+    """The paper's scheme has a null vector at its solutions, a sawtooth in psi that
+    moves p0 and p_ext as well; along it lies a second solution with Fig. 6's p0 = 14.0
+    at Vhat = 0.44, sawtoothed, beside Fig. 5's (p0 = 18.3, itself slightly sawtoothed).
+    The FEM has no second dumbbell there: this is what we take Fig. 6 to be."""
+    import numpy as np
+    from scipy.optimize._numdiff import approx_derivative
+    fd = PaperFD(60, 0.44, w=4.0)
+    x0 = fd.initial(dumbbell.guess())
+    x0[-2], x0[-1] = dumbbell.p0, dumbbell.p_ext
+    x, ok, _, _ = fd.solve(x0)
+    assert ok and abs(x[-2] - dumbbell.p0) < 0.3               # the smooth one, to O(h^2)
+    _, s, Vt = np.linalg.svd(approx_derivative(fd.residual, x, method="3-point"))
+    assert s[-1] < 1e-12 * s[0] < s[-2] * 1e-3                  # exactly one null vector
+    null_psi = fd.split(Vt[-1])[1][1:-1]
+    assert np.mean(null_psi[1:] * null_psi[:-1] < 0) > 0.9     # it alternates: a sawtooth
+    assert abs(Vt[-1][-2]) > 1e-2 and abs(Vt[-1][-1]) > 1e-2    # and moves p0 and p_ext
+    y, ok = fd.with_p0(x, 14.0)
+    psi = fd.split(y)[1][1:-1]
+    assert ok and np.linalg.norm(fd.residual(y)) < 1e-9
+    saw = np.abs(np.diff(psi, 2)).max()                        # the smooth part's is O(h^2)
+    assert saw > 1.0 and saw > 5 * np.abs(np.diff(fd.split(x)[1][1:-1], 2)).max()
+    assert -70 < y[-1] < -60                                    # Fig. 6 prints -64.6

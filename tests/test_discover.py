@@ -61,7 +61,7 @@ def _branch_of(found, table):
 def test_the_sand_watch_of_fig7_is_among_them(found):
     """The solution from the prolate spheroid, continued in Vhat, is Fig. 7's sand watch.
     Four rows of six match at the printed Vhat; at 0.62 (the neck nearly closed, r = 0.034,
-    p0 changing by 25 per unit Vhat) and 0.85 the printed pair is met 6e-4 and 1e-4 higher,
+    p0 changing by 25 per unit Vhat) and 0.85 the printed pair is met 5e-4 and 1e-4 higher,
     as the paper's volume error predicts."""
     offsets = _branch_of(found, "fig7_sand_watch")
     assert offsets is not None and None not in offsets

@@ -64,6 +64,8 @@ class Deflation:
         X, F, d = s.state(), s.Fvec.duplicate(), s.X.duplicate()
         atol = atol or 1e-10 * max(1.0, abs(float(s._real_consts[1].value)))
         t0 = time.perf_counter()
+        if self.is_known(X):
+            return False, 0, 0.0
         s._residual(None, X, F)
         for it in range(1, max_it + 1):
             s._jacobian(None, X, s.J, s.J)
@@ -84,9 +86,20 @@ class Deflation:
             X = Xn
             if F.norm() < atol:
                 s.set_state(X)
-                return True, it, time.perf_counter() - t0
+                # a start on a known solution stays there (the Newton step is zero): the
+                # deflated problem has no root here
+                return not self.is_known(X), it, time.perf_counter() - t0
         s.set_state(X)
         return False, max_it, time.perf_counter() - t0
+
+    def is_known(self, X, rtol=1e-6):
+        """X coincides with a deflated solution (to rtol of its norm)."""
+        for Y in self.known:
+            e = X.copy()
+            e.axpy(-1.0, Y)
+            if e.norm() <= rtol * max(1.0, Y.norm()):
+                return True
+        return False
 
     def add(self, X):
         self.known.append(X.copy())

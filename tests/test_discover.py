@@ -92,3 +92,12 @@ def test_the_sand_watch_branch_ends_where_its_neck_pinches_off(found):
     assert not any(p.crosses_axis for p in br.points[:-1])
     assert 0 < min(n["r"] for n in before.necks) < 0.02
     assert abs(min(p.reduced_volume for p in br.points) - 0.6143) < 1e-3
+
+
+def test_a_start_on_a_found_solution_does_not_find_it_again():
+    """Newton from a known solution takes a zero step; deflation must not count it twice."""
+    sc = Scene(reduced_volume=0.75, cells=32)
+    known = solve(sc, "oblate")
+    found = discover(sc, starts=[("the solution", known.guess()), ("it again", known.guess())],
+                     per_start=3)
+    assert len(found) == 1 and abs(found[0].p0 - known.p0) < 1e-8 * abs(known.p0)

@@ -457,7 +457,7 @@ CSV_COLUMNS = ("reduced_volume", "w", "p0", "p_ext", "length", "area", "volume",
                "bending_energy", "effective_energy", "moment_of_inertia", "angular_momentum",
                "rho", "c_kappa",
                "converged", "reason", "newton_iterations", "closure_residual",
-               "self_intersecting", "cells", "degree", "ranks", "solve_seconds")
+               "self_intersecting", "crosses_axis", "cells", "degree", "ranks", "solve_seconds")
 
 
 def save_csv(results, path, comm=MPI.COMM_WORLD):

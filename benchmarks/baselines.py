@@ -114,7 +114,6 @@ class PaperFD:
                 return x, bool(np.linalg.norm(f) < floor), it, time.perf_counter() - t0
         return x, False, max_it, time.perf_counter() - t0
 
-
     def with_p0(self, x, p0, step=0.05, tol=1e-10):
         """The member with the given p0 of the one-parameter family of solutions through x.
 

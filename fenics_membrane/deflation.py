@@ -40,11 +40,8 @@ class Deflation:
         if not self.known:
             return 1.0
         s = 0.0
-        for Y in self.known:
-            e = X.copy()
-            e.axpy(-1.0, Y)
-            n2 = e.dot(e)
-            n = np.sqrt(n2)
+        for e in self._offsets(X):
+            n = e.norm()
             m = n ** -self.power + self.shift
             s += -self.power * e.dot(d) / (n ** (self.power + 2) * m)
         return 1.0 / (1.0 - s)
@@ -52,9 +49,7 @@ class Deflation:
     def merit(self, X, F):
         """||G(X)|| = M(X) ||F(X)||."""
         M = 1.0
-        for Y in self.known:
-            e = X.copy()
-            e.axpy(-1.0, Y)
+        for e in self._offsets(X):
             M *= e.norm() ** -self.power + self.shift
         return M * F.norm()
 
@@ -64,7 +59,7 @@ class Deflation:
         X, F, d = s.state(), s.Fvec.duplicate(), s.X.duplicate()
         atol = atol or 1e-10 * max(1.0, abs(float(s._real_consts[1].value)))
         t0 = time.perf_counter()
-        if self.is_known(X):
+        if self.is_known(X):  # the Newton step from a known root is zero: nothing new
             return False, 0, 0.0
         s._residual(None, X, F)
         for it in range(1, max_it + 1):
@@ -86,20 +81,23 @@ class Deflation:
             X = Xn
             if F.norm() < atol:
                 s.set_state(X)
-                # a start on a known solution stays there (the Newton step is zero): the
-                # deflated problem has no root here
+                # deflation keeps Newton off the known roots; should it land on one
+                # anyway, that is no new solution
                 return not self.is_known(X), it, time.perf_counter() - t0
         s.set_state(X)
         return False, max_it, time.perf_counter() - t0
 
-    def is_known(self, X, rtol=1e-6):
-        """X coincides with a deflated solution (to rtol of its norm)."""
+    def _offsets(self, X):
+        """X - Y for each known solution Y."""
         for Y in self.known:
             e = X.copy()
             e.axpy(-1.0, Y)
-            if e.norm() <= rtol * max(1.0, Y.norm()):
-                return True
-        return False
+            yield e
+
+    def is_known(self, X, rtol=1e-6):
+        """X coincides with a deflated solution (to rtol of its norm)."""
+        return any(e.norm() <= rtol * max(1.0, Y.norm())
+                   for e, Y in zip(self._offsets(X), self.known))
 
     def add(self, X):
         self.known.append(X.copy())

@@ -6,6 +6,7 @@ from conftest import TABLES, matches_printed
 
 from fenics_membrane import Scene, points_at, solve
 from fenics_membrane.api import arclength
+from fenics_membrane.solver import ShapeSolver
 from fenics_membrane.deflation import discover
 
 
@@ -30,12 +31,12 @@ def test_discover_finds_several_distinct_solutions(found):
 OFFSETS = np.arange(0.0, 2.0e-3 + 1e-12, 1e-4)
 
 
-def _printed_at(sc, start, v, p0, p_ext):
+def _printed_at(solver, start, v, p0, p_ext):
     """The first Vhat offset in OFFSETS at which continuation from `start` (at v) meets
     both printed values, or None."""
     res = start
     for dv in OFFSETS:
-        res = solve(sc.with_(reduced_volume=v + dv), res)
+        res = solve(solver.scene.with_(reduced_volume=v + dv), res, solver=solver)
         assert res.converged
         if matches_printed(res.p0, p0) and matches_printed(res.p_ext, p_ext):
             return round(float(dv), 6)
@@ -51,7 +52,8 @@ def _branch_of(found, table):
         ok, pts = points_at(sc, t["Vhat"], 0.85, r)
         if not ok or not matches_printed(pts[t["Vhat"].index(0.85)].p0, t["p0"][t["Vhat"].index(0.85)]):
             continue
-        offsets = [_printed_at(sc, p, v, p0, pe) for p, v, p0, pe in
+        solver = ShapeSolver(sc)
+        offsets = [_printed_at(solver, p, v, p0, pe) for p, v, p0, pe in
                 zip(pts, t["Vhat"], t["p0"], t["p_ext"])]
         print(table, dict(zip(t["Vhat"], offsets)))
         return offsets

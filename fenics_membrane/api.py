@@ -20,9 +20,28 @@ from .solver import ALL_TERMS, ShapeSolver
 PARAMETERS = {"reduced-volume": "reduced_volume", "reduced_volume": "reduced_volume", "w": "w"}
 
 
+class _JSONFile:
+    """save and load for Result and Branch, in the CLI's JSON format."""
+
+    _instead = ""  # what a file of the other kind holds, for the error
+
+    def save(self, path, comm=MPI.COMM_WORLD):
+        """Write this as JSON (rank 0 writes); load reads it back."""
+        save_json(self, path, comm)
+
+    @classmethod
+    def load(cls, path):
+        obj = load(path)
+        if not isinstance(obj, cls):
+            raise InputError(f"{path} holds {cls._instead}")
+        return obj
+
+
 @dataclass
-class Result:
+class Result(_JSONFile):
     """One solve: the multipliers, the shape's measures and the solver's diagnostics."""
+
+    _instead = "a branch, not one solve (use Branch.load)"
 
     converged: bool
     reason: str
@@ -66,17 +85,6 @@ class Result:
     def as_dict(self):
         return asdict(self)
 
-    def save(self, path, comm=MPI.COMM_WORLD):
-        """Write this result as JSON (the CLI's format); Result.load reads it back."""
-        save_json(self, path, comm)
-
-    @staticmethod
-    def load(path):
-        obj = load(path)
-        if not isinstance(obj, Result):
-            raise InputError(f"{path} holds a branch, not one solve (use Branch.load)")
-        return obj
-
     def guess(self):
         """This solution as an initial guess for another mesh, degree or parameter."""
         return guesses.from_profile(self.profile, self.length, self.p0, self.p_ext, self.w)
@@ -87,8 +95,10 @@ class Result:
 
 
 @dataclass
-class Branch:
+class Branch(_JSONFile):
     """A branch: its points in parameter order and whether it reached its target."""
+
+    _instead = "one solve, not a branch (use Result.load)"
 
     parameter: str
     completed: bool
@@ -107,20 +117,9 @@ class Branch:
         cuts = [0] + [f["index"] for f in self.folds] + [len(self.points) - 1]
         return [Branch(self.parameter, True, self.points[a:b + 1]) for a, b in zip(cuts, cuts[1:])]
 
-    def save(self, path, comm=MPI.COMM_WORLD):
-        """Write the branch as JSON; Branch.load reads it back."""
-        save_json(self, path, comm)
-
     def save_csv(self, path, comm=MPI.COMM_WORLD):
         """One row per point, the scalar fields as columns."""
         save_csv(self, path, comm)
-
-    @staticmethod
-    def load(path):
-        obj = load(path)
-        if not isinstance(obj, Branch):
-            raise InputError(f"{path} holds one solve, not a branch (use Result.load)")
-        return obj
 
 
 # The closure residual (the redundant row, see ShapeSolver) of a genuine solution sits at

@@ -1,0 +1,329 @@
+"""Stability of an axisymmetric equilibrium: the second variation for Fourier modes m.
+
+At a converged ShapeSolver state, a normal displacement phi = u(s) cos(m theta) gives the
+second variation of the Lagrangian L = H - p0 A - p_ext V - (w^2/2) I_zz (the project's
+signs, forms/second_variation.py), a 1D quadratic form in u for each m. Tangential
+displacements are reparametrisations and add only multiples of dL = 0.
+
+Discretisation, for each m: unknowns (u, beta, mu) in P_k^3 on the solver's mesh, beta the
+L2 projection of u_s (its multiplier mu), so that beta_s stands for u_ss. Pole regularity
+of mode m (u ~ r^m) as strong conditions: m = 0: beta = mu = 0; m = 1: u = 0; m >= 2: all
+three 0 (mu always with beta, so the slope constraint's block is a square mass matrix).
+Border rows and columns, on the last rank after dolfinx's numbering:
+
+    constraints (corner 0):  dA, dV (m = 0); M-orthogonality to the exact neutral modes
+                             (m = 0: axial translation cos psi; m = 1: translation sin psi
+                             and, at w = 0, the tilt z sin psi + r cos psi)
+    low-rank terms c b b^T (corner -1/c, eliminated exactly by the Schur complement):
+        m = 1, both:    w^2 rho / A (d int x dA)^2        (I about the centre of mass)
+        m = 0, fixed J: w^2 / I_zz (dI_zz)^2
+        m = 1, fixed J: w^2 / I_xx (dI_xz)^2               (shared/notes/stability.md, 2)
+
+Sylvester's law: the number of unstable directions (per family: cos, and the same for sin
+when m >= 1) is the KKT matrix's count of negative eigenvalues, from MUMPS's LDL^T
+(Cholesky PC, Mat.getInertia), minus the constraint rows (mu's free dofs, the border
+constraints) minus the low-rank rows. The lowest eigenvalues of K x = lambda M x, M the
+mass int u^2 dA on u only, come from SLEPc by shift-and-invert below the spectrum (a shift
+found by the same inertia count). Eigenvalues are reported in the scene's units.
+"""
+
+import math
+
+import numpy as np
+import ufl
+from ufl.algorithms import expand_derivatives
+from dolfinx import fem, mesh
+from mpi4py import MPI
+from petsc4py import PETSc
+
+from forms import second_variation as sv
+
+from . import compat
+
+
+class Stability:
+    """The mode-m second variations at the current state of a ShapeSolver (read only)."""
+
+    def __init__(self, solver, jit=None):
+        self.solver = solver
+        self.comm = solver.comm
+        k = solver.scene.degree
+        self.W = compat.mixed_space(solver.msh, k, 3)
+        self.V0 = self.W.sub(0).collapse()[0]
+        self.z = fem.Function(self.V0)
+        c = lambda v=0.0: fem.Constant(solver.msh, PETSc.ScalarType(v))  # noqa: E731
+        self.L, self.p0, self.p_ext, self.w, self.rho, self.ck = (c() for _ in range(6))
+        self.m, self.wa, self.wb = c(), c(), c()
+        psi, kappa, r = ufl.split(solver.u)
+        U = fem.Function(self.W)  # the perturbation's point of expansion: zero
+        u, beta, mu = ufl.split(U)
+        v, du = ufl.TestFunction(self.W), ufl.TrialFunction(self.W)
+        dx = ufl.dx(metadata={"quadrature_degree": 5 * k + 2})
+        L = self.L
+
+        def density(cos, sin):
+            p = sv.Perturbation(u, beta, self.m, cos, sin, L)
+            g = sv.surface(psi, r, L, p)
+            return (sv.bending(g, self.ck) + sv.tension(g, self.p0)
+                    + sv.centrifugal(g, self.rho, self.w) + sv.pressure(p, kappa, r, self.p_ext))
+
+        # theta integral, exact for densities quadratic in (cos m theta, sin m theta):
+        # 2 pi Q(0) for m = 0 (wa = 2 pi, wb = 0), pi (Q(0) + Q(pi / 2m)) for m >= 1
+        E = ((self.wa * density(1.0, 0.0) + self.wb * density(0.0, 1.0))
+             + sv.slope_constraint(u, beta, mu, L)) * L * dx
+        K = expand_derivatives(ufl.derivative(ufl.derivative(E, U, v), U, du))
+        K = ufl.replace(K, {U: ufl.as_vector([0.0, 0.0, 0.0])})
+        vu, uu = ufl.split(v)[0], ufl.split(du)[0]
+        self.K_form = compat.form(K, jit)
+        self.M_form = compat.form(self.wa * sv.mass(uu, vu, r) * L * dx, jit)
+        rows = {
+            "area": sv.area_row(vu, kappa, r),
+            "volume": sv.volume_row(vu, r),
+            "axial": sv.mass(ufl.cos(psi), vu, r),
+            "translation": sv.mass(ufl.sin(psi), vu, r),
+            "tilt": sv.mass(self.z * ufl.sin(psi) + r * ufl.cos(psi), vu, r),
+            "inertia": sv.inertia_row(vu, psi, kappa, r, self.rho),
+            "centroid": sv.centroid_row(vu, psi, kappa, r),
+            "product": sv.product_of_inertia_row(vu, psi, kappa, r, self.z, self.rho),
+        }
+        self.row_forms = {key: compat.form(self.wa * f * L * dx, jit) for key, f in rows.items()}
+        self.scalar_forms = {
+            "area": compat.form(2 * math.pi * r * L * dx, jit),
+            "z_area": compat.form(2 * math.pi * self.z * r * L * dx, jit),
+            "I_zz": compat.form(self.rho * 2 * math.pi * r**3 * L * dx, jit),
+            "z2": compat.form(self.rho * 2 * math.pi * self.z**2 * r * L * dx, jit),
+            "tilt": compat.form(2 * math.pi * (self.z * ufl.sin(psi) + r * ufl.cos(psi))**2
+                                * r * L * dx, jit),
+            "translation": compat.form(2 * math.pi * ufl.sin(psi)**2 * r * L * dx, jit),
+        }
+        tdim = solver.msh.topology.dim
+        ends = mesh.locate_entities_boundary(
+            solver.msh, tdim - 1, lambda x: np.isclose(x[0], 0.0) | np.isclose(x[0], 1.0))
+        self.pole_dofs = [fem.locate_dofs_topological(self.W.sub(i), tdim - 1, ends)
+                          for i in range(3)]
+        imap = self.W.dofmap.index_map
+        self.n_owned = imap.size_local * self.W.dofmap.index_map_bs
+        self.n_fields = imap.size_global * self.W.dofmap.index_map_bs
+        self.first = imap.local_range[0] * self.W.dofmap.index_map_bs
+        self.is_last = self.comm.rank == self.comm.size - 1
+        self.update()
+
+    # -- base state ---------------------------------------------------------------------
+
+    def _scalar(self, f):
+        return self.comm.allreduce(fem.assemble_scalar(f), op=MPI.SUM)
+
+    def update(self):
+        """Read the solver's current state (unit scale, A = 4 pi)."""
+        s = self.solver
+        R, re = s.R, s.reals
+        self.L.value, self.p0.value = re["L"] / R, re["p0"] * R**2
+        self.p_ext.value, self.w.value = re["p_ext"] * R**3, re["w"] * R**2
+        self.rho.value, self.ck.value = s.unit.rho, s.unit.c_kappa
+        prof = s.profile()
+        t, zn = prof["s"] / re["L"], prof["z"] / R
+        self.z.interpolate(lambda x: np.interp(x[0], t, zn))
+        compat.scatter_forward(self.z)
+        self.z.x.array[:] -= self._scalar(self.scalar_forms["z_area"]) / self._scalar(
+            self.scalar_forms["area"])
+        compat.scatter_forward(self.z)
+
+    def inertia(self):
+        """I_zz = rho int r^2 dA and I_xx = rho int (y^2 + z^2) dA about the centre of mass,
+        in the scene's units."""
+        I_zz = self._scalar(self.scalar_forms["I_zz"])
+        I_xx = I_zz / 2 + self._scalar(self.scalar_forms["z2"])
+        R4 = self.solver.R**4
+        return {"I_zz": I_zz * R4, "I_xx": I_xx * R4}
+
+    # -- the mode-m system --------------------------------------------------------------
+
+    def _set_mode(self, m):
+        self.m.value = m
+        self.wa.value, self.wb.value = (2 * math.pi, 0.0) if m == 0 else (math.pi, math.pi)
+        fixed = {0: (1,), 1: (0,)}.get(m, (0, 1))
+        zero = PETSc.ScalarType(0)
+        return [fem.dirichletbc(zero, self.pole_dofs[i], self.W.sub(i)) for i in fixed]
+
+    def _row(self, key, bcs):
+        b = fem.petsc.assemble_vector(self.row_forms[key])
+        b.ghostUpdate(PETSc.InsertMode.ADD, PETSc.ScatterMode.REVERSE)
+        fem.petsc.set_bc(b, bcs, None, 0.0)
+        out = b.getArray(readonly=True)[: self.n_owned].copy()
+        b.destroy()
+        return out
+
+    def border(self, m, fixed="w", area=True, tilt=None):
+        """The border rows of mode m: list of (name, owned row values, corner value).
+
+        corner 0: a constraint; corner -1/c: the low-rank term c b b^T. tilt: remove the
+        tilt as a neutral mode (default: at w = 0, unless it vanishes, as on the sphere).
+        """
+        bcs = self._set_mode(m)
+        w, rho = float(self.w.value), float(self.rho.value)
+        inertia = self.inertia()
+        R4 = self.solver.R**4
+        I_zz, I_xx = inertia["I_zz"] / R4, inertia["I_xx"] / R4
+        out = []
+        if m == 0:
+            if area:
+                out.append(("area", self._row("area", bcs), 0.0))
+            out.append(("volume", self._row("volume", bcs), 0.0))
+            out.append(("axial", self._row("axial", bcs), 0.0))
+            if fixed == "J" and w != 0:
+                out.append(("inertia", self._row("inertia", bcs), -I_zz / w**2))
+        if m == 1:
+            out.append(("translation", self._row("translation", bcs), 0.0))
+            if tilt is None:
+                ratio = self._scalar(self.scalar_forms["tilt"]) / self._scalar(
+                    self.scalar_forms["translation"])
+                tilt = w == 0 and ratio > 1e-10
+            if tilt:
+                out.append(("tilt", self._row("tilt", bcs), 0.0))
+            if w != 0:
+                A = self._scalar(self.scalar_forms["area"])
+                out.append(("centroid", self._row("centroid", bcs), -A / (w**2 * rho)))
+                if fixed == "J":
+                    out.append(("product", self._row("product", bcs), -I_xx / w**2))
+        return bcs, out
+
+    def matrices(self, m, fixed="w", area=True, tilt=None):
+        """(K, M, k, names): the bordered KKT matrix, its mass, the number of rows to
+        subtract from its negative count, and the border rows' names."""
+        bcs, border = self.border(m, fixed, area, tilt)
+        Kf = fem.petsc.assemble_matrix(self.K_form, bcs=bcs, diagonal=1.0)
+        Kf.assemble()
+        Mf = fem.petsc.assemble_matrix(self.M_form, bcs=bcs, diagonal=0.0)
+        Mf.assemble()
+        rows = [b for _, b, _ in border]
+        corner = [c for _, _, c in border]
+        K = self._bordered(Kf, rows, corner)
+        M = self._bordered(Mf, [np.zeros(self.n_owned) for _ in rows], [0.0] * len(rows))
+        Kf.destroy()
+        Mf.destroy()
+        # rows to subtract: mu's free dofs (the slope constraint) and every border row
+        n_mu = self.n_fields // 3
+        return K, M, n_mu + len(border), [name for name, _, _ in border]
+
+    def _owned_count(self, dofs):
+        return int(np.count_nonzero(np.asarray(dofs) < self.n_owned))
+
+    def _bordered(self, A, rows, corner):
+        """[[A, B^T], [B, diag(corner)]] as one AIJ matrix; B's rows on the last rank."""
+        nb = len(rows)
+        ai, aj, av = A.getValuesCSR()
+        n = self.n_owned
+        counts = np.diff(ai) + nb
+        ptr = np.concatenate([[0], np.cumsum(counts)]).astype(PETSc.IntType)
+        rows_of = np.repeat(np.arange(n), np.diff(ai))
+        pos_a = np.arange(len(aj)) + nb * rows_of
+        cols = np.empty(ptr[-1], dtype=PETSc.IntType)
+        vals = np.empty(ptr[-1], dtype=PETSc.ScalarType)
+        cols[pos_a], vals[pos_a] = aj, av
+        border_ids = np.arange(self.n_fields, self.n_fields + nb, dtype=PETSc.IntType)
+        if nb:
+            pos_c = ptr[1:, None] - nb + np.arange(nb)[None, :]
+            cols[pos_c] = border_ids[None, :]
+            vals[pos_c] = np.array(rows).T
+        n_local = n + (nb if self.is_last else 0)
+        N = self.n_fields + nb
+        nnz = np.concatenate([counts, np.full(nb if self.is_last else 0, N)]).astype(PETSc.IntType)
+        B = PETSc.Mat().createAIJ(((n_local, N), (n_local, N)), nnz=(nnz, nnz), comm=self.comm)
+        B.setOption(PETSc.Mat.Option.NEW_NONZERO_ALLOCATION_ERR, False)
+        B.setUp()
+        ptr_all = np.concatenate([ptr, np.full(nb if self.is_last else 0, ptr[-1])]
+                                 ).astype(PETSc.IntType)
+        B.setValuesCSR(ptr_all, cols, vals, addv=PETSc.InsertMode.INSERT)
+        if nb:
+            owned = np.arange(self.first, self.first + n, dtype=PETSc.IntType)
+            B.setValues(border_ids, owned, np.array(rows), addv=PETSc.InsertMode.INSERT)
+            if self.is_last:
+                B.setValues(border_ids, border_ids, np.diag(corner),
+                            addv=PETSc.InsertMode.INSERT)
+        B.assemble()
+        B.setOption(PETSc.Mat.Option.SYMMETRIC, True)
+        return B
+
+    # -- counts and eigenvalues ---------------------------------------------------------
+
+    def negative_count(self, K, M=None, shift=0.0):
+        """Negative eigenvalues of K - shift M, from MUMPS's LDL^T (Cholesky) inertia."""
+        A = K
+        if shift:
+            A = K.copy()
+            A.axpy(-shift, M, structure=PETSc.Mat.Structure.SUBSET_NONZERO_PATTERN)
+            A.setOption(PETSc.Mat.Option.SYMMETRIC, True)
+        ksp = PETSc.KSP().create(self.comm)
+        ksp.setOperators(A)
+        ksp.setType("preonly")
+        pc = ksp.getPC()
+        pc.setType("cholesky")
+        pc.setFactorSolverType("mumps")
+        pc.setFactorSetUpSolverType()
+        F = pc.getFactorMatrix()
+        F.setMumpsIcntl(13, 1)  # no ScaLAPACK on the root front: the inertia stays exact
+        F.setMumpsIcntl(24, 1)  # detect null pivots (counted as zero)
+        pc.setUp()
+        neg, zero, pos = F.getInertia()
+        ksp.destroy()
+        if A is not K:
+            A.destroy()
+        return neg, zero
+
+    def eigenvalues(self, K, M, k, n_eigs=4):
+        """The lowest n_eigs eigenvalues of K x = lambda M x (unit scale), ascending."""
+        from slepc4py import SLEPc
+        # a shift below the spectrum: no negative eigenvalue of K - sigma M beyond the k rows
+        sigma = -1.0
+        while self.negative_count(K, M, sigma)[0] > k:
+            sigma *= 10
+        eps = SLEPc.EPS().create(self.comm)
+        eps.setOperators(K, M)
+        eps.setProblemType(SLEPc.EPS.ProblemType.GNHEP)
+        eps.setDimensions(n_eigs)
+        eps.setTarget(sigma)
+        eps.setWhichEigenpairs(SLEPc.EPS.Which.TARGET_MAGNITUDE)
+        eps.setTolerances(1e-12, 200)
+        st = eps.getST()
+        st.setType("sinvert")
+        st.setShift(sigma)
+        ksp = st.getKSP()
+        ksp.setType("preonly")
+        ksp.getPC().setType("lu")
+        ksp.getPC().setFactorSolverType("mumps")
+        eps.solve()
+        vals = sorted(eps.getEigenvalue(i).real for i in range(eps.getConverged()))
+        eps.destroy()
+        return vals[:n_eigs]
+
+    def mode(self, m, fixed="w", n_eigs=4, area=True, tilt=None):
+        """{"index", "eigenvalues" (scene units), "neutral"} of mode m."""
+        K, M, k, names = self.matrices(m, fixed, area, tilt)
+        neg, zero = self.negative_count(K)
+        index = neg - k
+        eig = self.eigenvalues(K, M, k, n_eigs)
+        K.destroy()
+        M.destroy()
+        neutral = sum(name in ("axial", "translation", "tilt") for name in names)
+        R4 = self.solver.R**4
+        return {"index": int(index), "eigenvalues": [float(x / R4) for x in eig],
+                "neutral": int(neutral), "zero_pivots": int(zero)}
+
+
+def stability(solver, modes=4, n_eigs=4, jit=None):
+    """The JSON contract's "stability" and "inertia" of the solver's current state."""
+    st = Stability(solver, jit)
+    out = {"modes": list(range(modes + 1))}
+    for fixed in ("w", "J"):
+        table = {}
+        for m in range(modes + 1):
+            res = st.mode(m, fixed, n_eigs)
+            res.pop("zero_pivots")
+            table[str(m)] = res
+        out["fixed_" + fixed] = table
+    for fixed in ("w", "J"):
+        out["stable_" + fixed] = all(v["index"] == 0 for v in out["fixed_" + fixed].values())
+    out["stable_fixed_w"], out["stable_fixed_J"] = out.pop("stable_w"), out.pop("stable_J")
+    inertia = st.inertia()
+    inertia["tumbles"] = bool(inertia["I_zz"] < inertia["I_xx"]) and solver.reals["w"] != 0
+    return out, inertia

@@ -63,7 +63,7 @@ class Stability:
 
         def density(cos, sin):
             p = sv.Perturbation(u, beta, self.m, cos, sin, L)
-            g = sv.surface(psi, r, L, p)
+            g = sv.surface(psi, kappa, r, L, p)
             return (sv.bending(g, self.ck) + sv.tension(g, self.p0)
                     + sv.centrifugal(g, self.rho, self.w) + sv.pressure(p, kappa, r, self.p_ext))
 
@@ -153,11 +153,12 @@ class Stability:
         b.destroy()
         return out
 
-    def border(self, m, fixed="w", area=True, tilt=None):
+    def border(self, m, fixed="w", area=True, tilt=None, neutral=True):
         """The border rows of mode m: list of (name, owned row values, corner value).
 
         corner 0: a constraint; corner -1/c: the low-rank term c b b^T. tilt: remove the
         tilt as a neutral mode (default: at w = 0, unless it vanishes, as on the sphere).
+        neutral=False keeps every neutral mode in (to see their eigenvalues).
         """
         bcs = self._set_mode(m)
         w, rho = float(self.w.value), float(self.rho.value)
@@ -169,12 +170,16 @@ class Stability:
             if area:
                 out.append(("area", self._row("area", bcs), 0.0))
             out.append(("volume", self._row("volume", bcs), 0.0))
-            out.append(("axial", self._row("axial", bcs), 0.0))
+            if neutral:
+                out.append(("axial", self._row("axial", bcs), 0.0))
             if fixed == "J" and w != 0:
                 out.append(("inertia", self._row("inertia", bcs), -I_zz / w**2))
         if m == 1:
-            out.append(("translation", self._row("translation", bcs), 0.0))
-            if tilt is None:
+            if neutral:
+                out.append(("translation", self._row("translation", bcs), 0.0))
+            if not neutral:
+                tilt = False
+            elif tilt is None:
                 ratio = self._scalar(self.scalar_forms["tilt"]) / self._scalar(
                     self.scalar_forms["translation"])
                 tilt = w == 0 and ratio > 1e-10
@@ -187,10 +192,10 @@ class Stability:
                     out.append(("product", self._row("product", bcs), -I_xx / w**2))
         return bcs, out
 
-    def matrices(self, m, fixed="w", area=True, tilt=None):
+    def matrices(self, m, fixed="w", area=True, tilt=None, neutral=True):
         """(K, M, k, names): the bordered KKT matrix, its mass, the number of rows to
         subtract from its negative count, and the border rows' names."""
-        bcs, border = self.border(m, fixed, area, tilt)
+        bcs, border = self.border(m, fixed, area, tilt, neutral)
         Kf = fem.petsc.assemble_matrix(self.K_form, bcs=bcs, diagonal=1.0)
         Kf.assemble()
         Mf = fem.petsc.assemble_matrix(self.M_form, bcs=bcs, diagonal=0.0)
@@ -262,7 +267,11 @@ class Stability:
         pc.setFactorSetUpSolverType()
         F = pc.getFactorMatrix()
         F.setMumpsIcntl(13, 1)  # no ScaLAPACK on the root front: the inertia stays exact
-        F.setMumpsIcntl(24, 1)  # detect null pivots (counted as zero)
+        F.setMumpsIcntl(24, 1)  # detect null pivots (counted as zero; getInertia needs it)
+        # No scaling: with MUMPS's default scaling (ICNTL(8) = 77) the count was wrong at
+        # 128 cells (P4, Fig. 5's dumbbell: 420 negative eigenvalues, LAPACK's eigvalsh and
+        # MUMPS without scaling 516); tests/test_stability.py compares with LAPACK.
+        F.setMumpsIcntl(8, 0)
         pc.setUp()
         neg, zero, pos = F.getInertia()
         ksp.destroy()
@@ -296,9 +305,9 @@ class Stability:
         eps.destroy()
         return vals[:n_eigs]
 
-    def mode(self, m, fixed="w", n_eigs=4, area=True, tilt=None):
+    def mode(self, m, fixed="w", n_eigs=4, area=True, tilt=None, neutral=True):
         """{"index", "eigenvalues" (scene units), "neutral"} of mode m."""
-        K, M, k, names = self.matrices(m, fixed, area, tilt)
+        K, M, k, names = self.matrices(m, fixed, area, tilt, neutral)
         neg, zero = self.negative_count(K)
         index = neg - k
         eig = self.eigenvalues(K, M, k, n_eigs)
@@ -308,6 +317,56 @@ class Stability:
         R4 = self.solver.R**4
         return {"index": int(index), "eigenvalues": [float(x / R4) for x in eig],
                 "neutral": int(neutral), "zero_pivots": int(zero)}
+
+    def quadratic_form(self, m, fixed, u_func):
+        """K(u, u) with the mode's low-rank terms, for u = u_func(psi, r, z) (UFL) and beta
+        the L2 projection of u_s: the second derivative of the Lagrangian along the normal
+        displacement u cos(m theta) (unit scale)."""
+        bcs, border = self.border(m, fixed)
+        psi, kappa, r = ufl.split(self.solver.u)
+        x = fem.Function(self.W)
+        x.sub(0).interpolate(fem.Expression(u_func(psi, r, self.z),
+                                            self.V0.element.interpolation_points()
+                                            if compat.OLD else
+                                            self.V0.element.interpolation_points()))
+        compat.scatter_forward(x)
+        # beta: the slope constraint's projection of u_s, with beta's pole conditions
+        V1, dofs1 = self.W.sub(1).collapse()
+        b, e = ufl.TrialFunction(V1), ufl.TestFunction(V1)
+        u = x.sub(0)
+        bc1 = [fem.dirichletbc(PETSc.ScalarType(0), fem.locate_dofs_topological(
+            V1, 0, mesh.locate_entities_boundary(
+                self.solver.msh, 0, lambda p: np.isclose(p[0], 0) | np.isclose(p[0], 1))))] \
+            if m != 1 else []
+        beta = fem.petsc.LinearProblem(
+            b * e * ufl.dx, u.dx(0) / self.L * e * ufl.dx, bcs=bc1,
+            petsc_options={"ksp_type": "preonly", "pc_type": "lu"}).solve()
+        x.x.array[dofs1] = beta.x.array
+        compat.scatter_forward(x)
+        Kf = fem.petsc.assemble_matrix(self.K_form, bcs=bcs, diagonal=1.0)
+        Kf.assemble()
+        X = Kf.createVecRight()
+        X.getArray()[:] = x.x.array[: self.n_owned]
+        Y = X.duplicate()
+        Kf.mult(X, Y)
+        q = Y.dot(X)
+        for _, row, corner in border:
+            if corner != 0:
+                q += -self.comm.allreduce(float(row @ X.getArray(readonly=True))) ** 2 / corner
+        Kf.destroy()
+        return q
+
+    def rigid_tilt(self, fixed="w"):
+        """(K(u_t, u_t), closed formula) for the tilt u_t = z sin psi + r cos psi (m = 1),
+        scene units: w^2 (I_zz - I_xx) at fixed w, w^2 I_zz (I_zz - I_xx) / I_xx at fixed J
+        (shared/notes/stability.md, section 2, times 2 / alpha^2)."""
+        q = self.quadratic_form(1, fixed, lambda psi, r, z: z * ufl.sin(psi) + r * ufl.cos(psi))
+        I = self.inertia()
+        w = self.solver.reals["w"]
+        closed = w**2 * (I["I_zz"] - I["I_xx"])
+        if fixed == "J":
+            closed *= I["I_zz"] / I["I_xx"]
+        return q * self.solver.R**2, closed
 
 
 def stability(solver, modes=4, n_eigs=4, jit=None):

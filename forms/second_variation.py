@@ -45,12 +45,18 @@ class Perturbation:
         self.phi_t, self.phi_tt, self.phi_st = -m * u * s, -m**2 * u * c, -m * u_s * s
 
 
-def surface(psi, r, L, p):
+def surface(psi, kappa, r, L, p):
     """The perturbed surface's derivatives at one angle: dict of X_s, X_t, X_ss, X_st, X_tt
-    (components in the local frame) and a = r + phi sin psi, the distance to the axis."""
+    (components in the local frame) and a = r + phi sin psi, the distance to the axis.
+
+    psi_ss comes from the psi relation psi_s = kappa - sin(psi)/r (with r_s = cos psi):
+    psi_ss = kappa_s - cos(psi) psi_s / r + sin(psi) cos(psi) / r^2. Measured on the
+    oblate and prolate shapes at Vhat = 0.75 (P4): the neutral modes' eigenvalues fall as
+    h^7 to h^8 with it, and only as h^4 with the cellwise second derivative of P_k psi.
+    """
     psi_s = psi.dx(0) / L
-    psi_ss = psi.dx(0).dx(0) / L**2
     S, C = ufl.sin(psi), ufl.cos(psi)
+    psi_ss = kappa.dx(0) / L - C * psi_s / r + S * C / r**2
     phi, phi_s, phi_ss, phi_t, phi_tt, phi_st = (p.phi, p.phi_s, p.phi_ss, p.phi_t, p.phi_tt,
                                                  p.phi_st)
     a = r + phi * S

@@ -57,3 +57,94 @@ def test_sphere_index_under_tension():
         res = st.mode(m, "w", n_eigs=1, area=False)
         assert res["index"] == (1 if m <= 2 else 0)
         assert abs(res["eigenvalues"][0] - (-16.0 if m <= 2 else 20.0 if m == 3 else 180.0)) < 1e-4
+
+
+def at_rest(guess, cells, vhat=0.75):
+    s = ShapeSolver(Scene(reduced_volume=vhat, cells=cells, degree=4), MPI.COMM_SELF)
+    from fenics_membrane import solve
+    assert solve(s.scene, guess=guess, solver=s, comm=MPI.COMM_SELF).converged
+    return s
+
+
+@pytest.mark.parametrize("guess", ["oblate", "prolate"])
+def test_neutral_modes(guess):
+    """w = 0: m = 0 has the axial translation, m = 1 the translation and the tilt as zero
+    eigenvalues (kept in with neutral=False), converging to 0 with the mesh; removed, they
+    are not counted, and the rest of the spectrum stays."""
+    near_zero = {}
+    for cells in (16, 32):
+        st = Stability(at_rest(guess, cells))
+        for m, n in ((0, 1), (1, 2)):
+            kept = st.mode(m, "w", n_eigs=n + 2, neutral=False)
+            removed = st.mode(m, "w", n_eigs=2)
+            assert removed["index"] == 0 and removed["neutral"] == n
+            near_zero[m, cells] = np.max(np.abs(kept["eigenvalues"][:n]))
+            # the next eigenvalues of the full operator are those with the neutral modes removed
+            assert np.allclose(kept["eigenvalues"][n:], removed["eigenvalues"], rtol=1e-7)
+            assert kept["eigenvalues"][n] > 10.0
+    for m in (0, 1):
+        order = math.log2(near_zero[m, 16] / near_zero[m, 32])
+        print(f"{guess} Vhat = 0.75, m = {m}: neutral eigenvalues {near_zero[m, 16]:.1e} (16 cells), "
+              f"{near_zero[m, 32]:.1e} (32 cells, P4), observed order {order:.1f}")
+        assert near_zero[m, 32] < 1e-5 and order > 4
+
+
+def test_fixed_w_equals_fixed_J_at_rest():
+    from fenics_membrane.stability import stability
+    out, inertia = stability(at_rest("prolate", 16), modes=3, n_eigs=3)
+    assert out["fixed_w"] == out["fixed_J"]
+    assert out["stable_fixed_w"] == out["stable_fixed_J"]
+    assert inertia["I_zz"] < inertia["I_xx"] and not inertia["tumbles"]
+
+
+@pytest.fixture(scope="module")
+def dumbbell():
+    """Fig. 5's dumbbell, w = 4, Vhat = 0.48 (the demo's route, P4 on 32 cells), then 192 cells."""
+    from fenics_membrane import branch, solve
+    coarse = Scene(cells=32, degree=4)
+    rest = branch(coarse, "reduced_volume", 0.95, 0.48, 0.01, guess="prolate", comm=MPI.COMM_SELF)
+    spun = branch(coarse.with_(reduced_volume=0.48), "w", 0, 4, 0.5, guess=rest.points[-1],
+                  comm=MPI.COMM_SELF)
+    fine = Scene(reduced_volume=0.48, w=4.0, cells=192, degree=4)
+    s = ShapeSolver(fine, MPI.COMM_SELF)
+    res = solve(fine, guess=spun.points[-1], solver=s, comm=MPI.COMM_SELF)
+    assert res.converged and abs(res.p0 - 15.73) < 0.01  # Fig. 5 at 0.48: p0 = 15.7
+    return s
+
+
+def test_rigid_tilt_closed_formulas(dumbbell):
+    """shared/notes/stability.md section 2: along the tilt, the m = 1 forms equal
+    w^2 (I_zz - I_xx) (fixed w) and w^2 I_zz (I_zz - I_xx) / I_xx (fixed J)."""
+    st = Stability(dumbbell)
+    for fixed in ("w", "J"):
+        q, closed = st.rigid_tilt(fixed)
+        print(f"dumbbell w = 4, Vhat = 0.48, fixed {fixed}: tilt form {q:.10g}, closed {closed:.10g}")
+        assert abs(q - closed) < 1e-8 * abs(closed)
+        assert closed < 0
+
+
+def test_dumbbell_unstable(dumbbell):
+    from fenics_membrane.stability import stability
+    out, inertia = stability(dumbbell, modes=2, n_eigs=2)
+    assert inertia["tumbles"] and inertia["I_zz"] < inertia["I_xx"]
+    assert not out["stable_fixed_w"] and not out["stable_fixed_J"]
+    for fixed in ("fixed_w", "fixed_J"):
+        assert out[fixed]["1"]["index"] >= 1 and out[fixed]["1"]["eigenvalues"][0] < 0
+        assert out[fixed]["1"]["neutral"] == 1  # the translation; the tilt is not neutral at w = 4
+
+
+def test_inertia_against_lapack(dumbbell):
+    """MUMPS's LDL^T count (Stability.negative_count) against LAPACK's eigvalsh of the
+    same KKT matrix, on a coarser copy of the dumbbell."""
+    from fenics_membrane import solve
+    from fenics_membrane.api import result_of
+    coarse = Scene(reduced_volume=0.48, w=4.0, cells=64, degree=4)
+    s = ShapeSolver(coarse, MPI.COMM_SELF)
+    guess = result_of(dumbbell, True, "", 0, 0.0)
+    assert solve(coarse, guess=guess, solver=s, comm=MPI.COMM_SELF).converged
+    st = Stability(s)
+    for m in (0, 1, 2):
+        for fixed in ("w", "J"):
+            K, M, k, _ = st.matrices(m, fixed)
+            dense = K.copy().convert("dense").getDenseArray().copy()
+            assert st.negative_count(K)[0] == int(np.sum(np.linalg.eigvalsh(dense) < 0))

@@ -72,6 +72,10 @@ class Result(_JSONFile):
     fixed: list = field(default_factory=list)
     terms: list = field(default_factory=list)
     profile: dict = field(default_factory=dict)
+    # principal moments about the centre of mass {"I_zz", "I_xx"}, and, when asked
+    # (fenics_membrane/stability.py: attach), the second variation's indices per mode
+    inertia: dict = None
+    stability: dict = None
 
     def summary(self):
         state = "converged" if self.converged else "NOT CONVERGED"
@@ -140,6 +144,8 @@ def result_of(solver: ShapeSolver, converged, reason, its, seconds, notes=()):
              "w" if s.angular_momentum is None else "angular_momentum"]
     shape = diagnostics.shape_report(prof, s.radius)
     closure = solver.closure_residual()
+    from .stability import principal_moments
+    moments = principal_moments(prof, s.rho, s.degree)
     notes = list(notes)
     if converged and not abs(closure) < CLOSURE_TOL:
         # Newton solved every other equation, but the redundant one fails: not a closed
@@ -160,7 +166,7 @@ def result_of(solver: ShapeSolver, converged, reason, its, seconds, notes=()):
         effective_energy=energy - reals["w"] ** 2 / 2 * inertia,
         closure_residual=closure,
         cells=s.cells, degree=s.degree, ranks=solver.comm.size, solve_seconds=seconds,
-        terms=list(solver.terms),
+        terms=list(solver.terms), inertia=moments,
         profile={k: prof[k].tolist() for k in ("s", "r", "z", "psi", "kappa")})
 
 
@@ -459,6 +465,9 @@ CSV_COLUMNS = ("reduced_volume", "w", "p0", "p_ext", "length", "area", "volume",
                "self_intersecting", "crosses_axis", "cells", "degree", "ranks", "solve_seconds")
 
 
+STABILITY_COLUMNS = ("stable_fixed_w", "stable_fixed_J")  # empty without --stability
+
+
 def save_csv(results, path, comm=MPI.COMM_WORLD):
     """One row per Result (a Branch's points, or a list), the scalar fields as columns."""
     import csv
@@ -466,10 +475,11 @@ def save_csv(results, path, comm=MPI.COMM_WORLD):
     if comm.rank == 0:
         with open(path, "w", newline="") as f:
             out = csv.writer(f)
-            out.writerow(CSV_COLUMNS + ("min_neck_radius",))
+            out.writerow(CSV_COLUMNS + ("min_neck_radius",) + STABILITY_COLUMNS)
             for p in points:
                 neck = min((n["r"] for n in p.necks), default="")
-                out.writerow([getattr(p, k) for k in CSV_COLUMNS] + [neck])
+                stab = [p.stability[k] if p.stability else "" for k in STABILITY_COLUMNS]
+                out.writerow([getattr(p, k) for k in CSV_COLUMNS] + [neck] + stab)
     comm.Barrier()
 
 

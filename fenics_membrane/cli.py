@@ -54,13 +54,34 @@ def _physics(p, with_volume):
     p.add_argument("--quiet", action="store_true", help="print nothing but errors")
 
 
+def _stability_flags(p):
+    p.add_argument("--stability", action="store_true",
+                   help="the second variation's unstable directions per Fourier mode, at "
+                        "fixed w and at fixed angular momentum (JSON: stability)")
+    p.add_argument("--modes", type=int, default=4, metavar="M",
+                   help="with --stability: the modes m = 0..M (default 4)")
+
+
+def _with_stability(args, obj, comm, quiet):
+    """--stability: attach the second variation's indices and print one line per point."""
+    if not getattr(args, "stability", False):
+        return
+    from . import stability
+    stability.attach(obj, args.modes, comm, args.grading)
+    if not quiet:
+        for res in getattr(obj, "points", [obj]):
+            print(stability.summary(res))
+
+
 def parser():
     p = _Parser(prog="fenics-membrane", description=__doc__.splitlines()[0])
     sub = p.add_subparsers(dest="command", required=True, parser_class=_Parser)
     s = sub.add_parser("solve", help="solve for one equilibrium shape")
     _physics(s, with_volume=True)
+    _stability_flags(s)
     b = sub.add_parser("branch", help="follow a branch by natural-parameter continuation")
     _physics(b, with_volume=False)
+    _stability_flags(b)
     b.add_argument("--parameter", choices=["reduced-volume", "w"], default="reduced-volume")
     b.add_argument("--from", dest="start_value", type=float, required=True)
     b.add_argument("--to", dest="stop_value", type=float, required=True)
@@ -178,10 +199,13 @@ def run(argv):
         guess = guesses.sphere_harmonics(amps, scene.area)
     if args.command == "discover":
         return _discover(args, scene, comm, quiet)
+    if getattr(args, "stability", False) and args.modes < 0:
+        raise InputError(f"--modes must be a non-negative integer, got {args.modes}")
     if args.command == "solve":
         res = api.solve(scene, guess, args.guess_amplitude, comm, check=args.check)
         if not quiet:
             print(res.summary())
+        _with_stability(args, res, comm, quiet)
         _notes([res], comm)
         if args.json:
             api.save_json(res, args.json, comm)
@@ -218,6 +242,7 @@ def run(argv):
             print(fold["note"])
         print(f"branch {'completed' if br.completed else 'NOT completed'}: "
               f"{len(br.points)} points")
+    _with_stability(args, br, comm, quiet)
     _notes(br.points, comm)
     if args.json:
         api.save_json(br, args.json, comm)

@@ -98,9 +98,34 @@ def plot_surface(result, ax=None, n_theta=72, color_by="kappa"):
     return ax
 
 
+def _stable_dashed(ax, xs, ys, pts, stable, label):
+    """One curve, solid where the points are stable, dashed where not (one colour); runs
+    share their end points, so the curve is unbroken. Points without stability: dotted."""
+    flags = [None if not p.stability else p.stability[stable] for p in pts]
+    color = None
+    i = 0
+    while i < len(pts):
+        j = i
+        while j + 1 < len(pts) and flags[j + 1] == flags[i]:
+            j += 1
+        style = {True: "-", False: "--", None: ":"}[flags[i]]
+        seg = slice(i, min(j + 2, len(pts)))
+        line, = ax.plot(xs[seg], ys[seg], style, color=color, lw=1.5,
+                        label=label if color is None else None)
+        color = line.get_color()
+        ax.plot(xs[i:j + 1], ys[i:j + 1], "o", ms=3, color=color,
+                mfc=color if flags[i] else "white")
+        i = j + 1
+
+
 def plot_branch(results, x="reduced_volume", ys=("p0", "p_ext", "bending_energy"), axes=None,
-                label=None):
-    """Branch diagrams: each of ys against x (one panel each), converged points only."""
+                label=None, stable="stable_fixed_J"):
+    """Branch diagrams: each of ys against x (one panel each), converged points only.
+
+    Points with a stability result (fenics_membrane/stability.py) are drawn as bifurcation
+    diagrams are: solid where stable (stable: "stable_fixed_J", the secular stability of a
+    free membrane, or "stable_fixed_w"), dashed where unstable, open markers unstable.
+    """
     plt = _pyplot()
     if axes is None:
         _, axes = plt.subplots(1, len(ys), figsize=(4 * len(ys), 3.5), squeeze=False)
@@ -108,7 +133,10 @@ def plot_branch(results, x="reduced_volume", ys=("p0", "p_ext", "bending_energy"
     pts = [p for p in results if p.converged]
     xs = [getattr(p, x) for p in pts]
     for ax, y in zip(axes, ys):
-        ax.plot(xs, [getattr(p, y) for p in pts], "o-", ms=3, label=label)
+        if any(getattr(p, "stability", None) for p in pts):
+            _stable_dashed(ax, xs, [getattr(p, y) for p in pts], pts, stable, label)
+        else:
+            ax.plot(xs, [getattr(p, y) for p in pts], "o-", ms=3, label=label)
         ax.set_xlabel(LABELS.get(x, x))
         ax.set_ylabel(LABELS.get(y, y))
         ax.grid(alpha=0.3)

@@ -369,9 +369,18 @@ class Stability:
         return q * self.solver.R**2, closed
 
 
-def stability(solver, modes=4, n_eigs=4, jit=None):
-    """The JSON contract's "stability" and "inertia" of the solver's current state."""
-    st = Stability(solver, jit)
+def stability(solver, modes=4, n_eigs=4, jit=None, st=None):
+    """The JSON contract's "stability" and "inertia" of the solver's current state.
+
+    stability: {"modes": [0..M], "fixed_w": {"<m>": {"index", "eigenvalues", "neutral"}},
+    "fixed_J": {...}, "stable_fixed_w", "stable_fixed_J"}; index and neutral count one
+    family (cos m theta; for m >= 1 the sin family has the same numbers). st: a Stability
+    of this solver to reuse (it reads the solver's current state).
+    """
+    if st is None:
+        st = Stability(solver, jit)
+    else:
+        st.update()
     out = {"modes": list(range(modes + 1))}
     for fixed in ("w", "J"):
         table = {}
@@ -381,8 +390,79 @@ def stability(solver, modes=4, n_eigs=4, jit=None):
             table[str(m)] = res
         out["fixed_" + fixed] = table
     for fixed in ("w", "J"):
-        out["stable_" + fixed] = all(v["index"] == 0 for v in out["fixed_" + fixed].values())
-    out["stable_fixed_w"], out["stable_fixed_J"] = out.pop("stable_w"), out.pop("stable_J")
+        out["stable_fixed_" + fixed] = all(v["index"] == 0
+                                           for v in out["fixed_" + fixed].values())
     inertia = st.inertia()
     inertia["tumbles"] = bool(inertia["I_zz"] < inertia["I_xx"]) and solver.reals["w"] != 0
     return out, inertia
+
+
+def principal_moments(profile, rho, degree):
+    """{"I_zz", "I_xx"} about the centre of mass from a profile {s, r, z} at the P_k nodes
+    (degree k): Gauss quadrature of the cells' interpolating polynomials.
+    I_zz = rho int r^2 dA, I_xx = I_zz / 2 + rho int (z - z_c)^2 dA."""
+    s, r, z = (np.asarray(profile[k], dtype=float) for k in ("s", "r", "z"))
+    k = degree
+    gx, gw = np.polynomial.legendre.leggauss(2 * k + 4)
+    sums = np.zeros(4)  # int r, r z, r z^2, r^3 ds
+    for c in range((len(s) - 1) // k):
+        idx = np.arange(c * k, c * k + k + 1)
+        a, b = s[idx[0]], s[idx[-1]]
+        q = a + (b - a) * (gx + 1) / 2
+        rq = np.polyval(np.polyfit(s[idx] - a, r[idx], k), q - a)
+        zq = np.polyval(np.polyfit(s[idx] - a, z[idx], k), q - a)
+        sums += (b - a) / 2 * np.array([gw @ rq, gw @ (rq * zq), gw @ (rq * zq**2), gw @ rq**3])
+    I_zz = 2 * math.pi * rho * sums[3]
+    z2 = sums[2] - sums[1]**2 / sums[0]
+    return {"I_zz": float(I_zz), "I_xx": float(I_zz / 2 + 2 * math.pi * rho * z2)}
+
+
+def attach(obj, modes=4, comm=MPI.COMM_WORLD, grading=0.0, n_eigs=4):
+    """Set .stability (the JSON contract) on a Result or on every point of a Branch.
+
+    Each converged point is solved again on its own mesh from its profile (Newton
+    converges in one or two steps: the profile holds the P_k nodes) and its second
+    variation is computed there. Points that did not converge, and the sphere (Vhat = 1,
+    where the area and volume constraints are dependent), get None.
+    """
+    from .api import solve
+    from .scene import Scene
+    from .solver import ALL_TERMS, ShapeSolver
+    points = obj.points if hasattr(obj, "points") else [obj]
+    solver = st = None
+    for p in points:
+        p.stability = None
+        if not p.converged or p.reduced_volume >= 1 - 1e-9:
+            continue
+        scene = Scene(reduced_volume=p.reduced_volume, w=p.w, rho=p.rho, c_kappa=p.c_kappa,
+                      area=p.area, cells=p.cells, degree=p.degree, grading=grading)
+        try:
+            solver.set_parameters(scene)
+        except (AttributeError, ValueError):
+            terms = [t for t in ALL_TERMS if t in ShapeSolver.terms_of(scene)]
+            solver, st = ShapeSolver(scene, comm, terms=terms), None
+        again = solve(scene, guess=p, comm=comm, solver=solver)
+        if not again.converged:
+            p.notes.append(f"stability: the re-solve on its mesh did not converge ({again.reason})")
+            continue
+        st = st or Stability(solver)
+        p.stability, _ = stability(solver, modes, n_eigs, st=st)
+    return obj
+
+
+def summary(res):
+    """One line: the indices per mode at fixed w and fixed J, and the tumbling criterion."""
+    if not res.stability:
+        return "stability: not computed"
+    s = res.stability
+    parts = []
+    for fixed in ("w", "J"):
+        idx = ",".join(str(s["fixed_" + fixed][str(m)]["index"]) for m in s["modes"])
+        state = "stable" if s["stable_fixed_" + fixed] else "UNSTABLE"
+        parts.append(f"fixed {fixed}: {state} (index m=0..{s['modes'][-1]}: {idx})")
+    line = "stability: " + "; ".join(parts)
+    if res.inertia:
+        line += (f"; I_zz={res.inertia['I_zz']:.6g} I_xx={res.inertia['I_xx']:.6g}"
+                 + (" (I_zz < I_xx: tumbles)" if res.inertia["I_zz"] < res.inertia["I_xx"]
+                    and res.w != 0 else ""))
+    return line

@@ -148,3 +148,43 @@ def test_inertia_against_lapack(dumbbell):
             K, M, k, _ = st.matrices(m, fixed)
             dense = K.copy().convert("dense").getDenseArray().copy()
             assert st.negative_count(K)[0] == int(np.sum(np.linalg.eigvalsh(dense) < 0))
+
+
+def test_cli_contract(tmp_path):
+    """branch --stability --modes M: every point has "stability" and "inertia" as the issue's
+    contract says, and the CSV the two stability columns; bad --modes is one line, exit 2."""
+    import csv
+    import json
+    import subprocess
+    import sys
+    from conftest import ROOT
+
+    def run(*args):
+        return subprocess.run([sys.executable, "-m", "fenics_membrane", *args], cwd=ROOT,
+                              capture_output=True, text=True, timeout=300)
+
+    out, table = tmp_path / "b.json", tmp_path / "b.csv"
+    p = run("branch", "--from", "0.75", "--to", "0.7", "--step", "0.05", "--guess", "prolate",
+            "--cells", "16", "--degree", "4", "--stability", "--modes", "2",
+            "--json", str(out), "--csv", str(table))
+    assert p.returncode == 0, p.stderr
+    assert p.stdout.count("stability: fixed w: stable") == 2
+    points = json.loads(out.read_text())["points"]
+    for d in points:
+        s = d["stability"]
+        assert set(s) == {"modes", "fixed_w", "fixed_J", "stable_fixed_w", "stable_fixed_J"}
+        assert s["modes"] == [0, 1, 2]
+        for fixed in ("fixed_w", "fixed_J"):
+            assert set(s[fixed]) == {"0", "1", "2"}
+            for m, v in s[fixed].items():
+                assert set(v) == {"index", "eigenvalues", "neutral"}
+                assert isinstance(v["index"], int) and v["eigenvalues"] == sorted(v["eigenvalues"])
+                assert v["neutral"] == {"0": 1, "1": 2, "2": 0}[m]
+        assert s["stable_fixed_w"] is True and s["stable_fixed_J"] is True
+        assert set(d["inertia"]) == {"I_zz", "I_xx"}
+        assert abs(d["inertia"]["I_zz"] - d["moment_of_inertia"]) < 1e-10 * d["moment_of_inertia"]
+        assert d["inertia"]["I_zz"] < d["inertia"]["I_xx"]  # prolate
+    rows = list(csv.DictReader(table.open()))
+    assert len(rows) == 2 and all(r["stable_fixed_w"] == r["stable_fixed_J"] == "True" for r in rows)
+    p = run("solve", "--reduced-volume", "0.75", "--stability", "--modes", "-1")
+    assert p.returncode == 2 and p.stderr.count("\n") == 1 and "--modes" in p.stderr

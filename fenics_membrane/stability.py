@@ -466,3 +466,45 @@ def summary(res):
                  + (" (I_zz < I_xx: tumbles)" if res.inertia["I_zz"] < res.inertia["I_xx"]
                     and res.w != 0 else ""))
     return line
+
+
+def zero_crossing(scene, guess, lo, hi, m=0, fixed="w", tol=1e-4, comm=MPI.COMM_WORLD):
+    """Where the lowest eigenvalue of mode m changes sign between reduced volumes lo and hi
+    on the branch through guess (a Result near lo): regula falsi (Illinois) on
+    lambda(Vhat), each value from a solve at fixed Vhat started from the nearest solution.
+    Returns (Vhat, [(Vhat, lambda), ...] evaluated)."""
+    from .api import solve
+    from .solver import ShapeSolver
+    solver = ShapeSolver(scene.with_(reduced_volume=lo), comm)
+    st, start, seen = None, guess, []
+
+    def lam(v):
+        nonlocal st, start
+        res = solve(scene.with_(reduced_volume=v), guess=start, comm=comm, solver=solver)
+        if not res.converged:
+            raise RuntimeError(f"no solution at Vhat = {v} ({res.reason})")
+        start = res
+        if st is None:
+            st = Stability(solver)
+        else:
+            st.update()
+        value = st.mode(m, fixed, n_eigs=1)["eigenvalues"][0]
+        seen.append((v, value))
+        return value
+
+    a, b = lo, hi
+    fa, fb = lam(a), lam(b)
+    if fa * fb > 0:
+        raise ValueError(f"no sign change of the mode-{m} eigenvalue between {lo} and {hi}")
+    small = 1e-8 * max(abs(fa), abs(fb))  # the eigenvalues' own accuracy, about
+    while abs(b - a) > tol:
+        c = b - fb * (b - a) / (fb - fa)
+        fc = lam(c)
+        if abs(fc) < small:
+            return c, seen
+        if fc * fb < 0:
+            a, fa = b, fb
+        else:
+            fa /= 2  # Illinois: the retained end's value halved
+        b, fb = c, fc
+    return b - fb * (b - a) / (fb - fa), seen

@@ -98,16 +98,24 @@ def test_fixed_w_equals_fixed_J_at_rest():
 
 
 @pytest.fixture(scope="module")
-def dumbbell():
-    """Fig. 5's dumbbell, w = 4, Vhat = 0.48 (the demo's route, P4 on 32 cells), then 192 cells."""
-    from fenics_membrane import branch, solve
+def fig5():
+    """Fig. 5's dumbbell, w = 4, Vhat = 0.48, by the demo's route on P4, 32 cells (a Result)."""
+    from fenics_membrane import branch
     coarse = Scene(cells=32, degree=4)
     rest = branch(coarse, "reduced_volume", 0.95, 0.48, 0.01, guess="prolate", comm=MPI.COMM_SELF)
     spun = branch(coarse.with_(reduced_volume=0.48), "w", 0, 4, 0.5, guess=rest.points[-1],
                   comm=MPI.COMM_SELF)
+    assert rest.completed and spun.completed
+    return spun.points[-1]
+
+
+@pytest.fixture(scope="module")
+def dumbbell(fig5):
+    """Fig. 5's dumbbell on 192 cells (P4): a ShapeSolver at the solution."""
+    from fenics_membrane import solve
     fine = Scene(reduced_volume=0.48, w=4.0, cells=192, degree=4)
     s = ShapeSolver(fine, MPI.COMM_SELF)
-    res = solve(fine, guess=spun.points[-1], solver=s, comm=MPI.COMM_SELF)
+    res = solve(fine, guess=fig5, solver=s, comm=MPI.COMM_SELF)
     assert res.converged and abs(res.p0 - 15.73) < 0.01  # Fig. 5 at 0.48: p0 = 15.7
     return s
 
@@ -188,3 +196,56 @@ def test_cli_contract(tmp_path):
     assert len(rows) == 2 and all(r["stable_fixed_w"] == r["stable_fixed_J"] == "True" for r in rows)
     p = run("solve", "--reduced-volume", "0.75", "--stability", "--modes", "-1")
     assert p.returncode == 2 and p.stderr.count("\n") == 1 and "--modes" in p.stderr
+
+
+def test_pitchfork_on_fig5(fig5):
+    """The up-down symmetry-breaking branch point of Fig. 5's branch (w = 4): the m = 0
+    index goes from 0 to 1, and the sign change of the lowest eigenvalue locates it.
+    Measured: 0.6184458 on P4 with 32 and 64 cells (agreeing to 1e-9); the README's
+    0.6176 came from sampling the Jacobian's determinant, 8.5e-4 off."""
+    from fenics_membrane import branch
+    from fenics_membrane.stability import stability, zero_crossing
+    scene = Scene(reduced_volume=0.48, w=4.0, cells=32, degree=4)
+    br = branch(scene, "reduced_volume", 0.48, 0.61, 0.01, guess=fig5, comm=MPI.COMM_SELF)
+    assert br.completed
+    v, seen = zero_crossing(scene, br.points[-1], 0.61, 0.625, tol=1e-5, comm=MPI.COMM_SELF)
+    print(f"Fig. 5 branch (w = 4): the m = 0 eigenvalue changes sign at Vhat = {v:.7f}")
+    assert abs(v - 0.6176) < 1e-3 and abs(v - 0.6184458) < 1e-6
+    index = {}
+    for vhat in (0.61, 0.625):
+        s = ShapeSolver(scene.with_(reduced_volume=vhat), MPI.COMM_SELF)
+        from fenics_membrane import solve
+        assert solve(s.scene, guess=br.points[-1], solver=s, comm=MPI.COMM_SELF).converged
+        out, _ = stability(s, modes=0, n_eigs=1)
+        index[vhat] = (out["fixed_w"]["0"]["index"], out["fixed_J"]["0"]["index"])
+    assert index[0.61] == (0, 0) and index[0.625] == (1, 1)
+
+
+def test_stomatocyte_fold():
+    """w = 0: the stomatocyte branch (README: --guess-harmonics 2:-0.2,3:0.2, P4, 48 cells,
+    arclength) turns at Vhat = 0.6608; the m = 0 index is 1 on the part through the start and
+    0 past the fold, and on both parts the lowest eigenvalue tends to zero there:
+    lambda^2 is linear in Vhat_fold - Vhat near a fold, which locates it."""
+    from fenics_membrane import api, guesses, solve
+    from fenics_membrane.stability import attach
+    scene = Scene(reduced_volume=0.59, cells=48, degree=4)
+    start = solve(scene, guess=guesses.sphere_harmonics({2: -0.2, 3: 0.2}, scene.area),
+                  comm=MPI.COMM_SELF)
+    br = api.arclength(scene, "reduced_volume", 0.59, 0.8, 0.01, guess=start, comm=MPI.COMM_SELF)
+    assert len(br.folds) == 1
+    k = br.folds[0]["index"]
+    before, after = br.points[k - 1], br.points[k + 1]  # either side of the sampled fold
+    folds = []
+    for part, index in ((before, 1), (after, 0)):
+        near = api.branch(scene, "reduced_volume", None, None, None, guess=part,
+                          values=[part.reduced_volume, 0.655, 0.66, 0.6605], comm=MPI.COMM_SELF)
+        assert near.completed
+        attach(near, modes=0, comm=MPI.COMM_SELF)
+        lam = [p.stability["fixed_w"]["0"]["eigenvalues"][0] for p in near.points[-2:]]
+        assert all(p.stability["fixed_w"]["0"]["index"] == index for p in near.points)
+        assert all(p.stability["fixed_w"] == p.stability["fixed_J"] for p in near.points)
+        (v1, l1), (v2, l2) = zip((0.66, 0.6605), lam)
+        folds.append(v2 + l2**2 * (v2 - v1) / (l1**2 - l2**2))
+        print(f"stomatocyte, m = 0 index {index}: lambda = {l1:.4f} at 0.66, {l2:.4f} at 0.6605, "
+              f"fold from lambda^2 at Vhat = {folds[-1]:.5f}")
+    assert all(abs(f - 0.6608) < 1e-3 for f in folds)

@@ -232,8 +232,11 @@ class Stability:
             vals[pos_c] = np.array(rows).T
         n_local = n + (nb if self.is_last else 0)
         N = self.n_fields + nb
-        nnz = np.concatenate([counts, np.full(nb if self.is_last else 0, N)]).astype(PETSc.IntType)
-        B = PETSc.Mat().createAIJ(((n_local, N), (n_local, N)), nnz=(nnz, nnz), comm=self.comm)
+        nnz = np.concatenate([counts, np.full(nb if self.is_last else 0, N)])
+        d_nnz = np.minimum(nnz, n_local).astype(PETSc.IntType)
+        o_nnz = np.minimum(nnz, N - n_local).astype(PETSc.IntType)
+        B = PETSc.Mat().createAIJ(((n_local, N), (n_local, N)), nnz=(d_nnz, o_nnz),
+                                  comm=self.comm)
         B.setOption(PETSc.Mat.Option.NEW_NONZERO_ALLOCATION_ERR, False)
         B.setUp()
         ptr_all = np.concatenate([ptr, np.full(nb if self.is_last else 0, ptr[-1])]

@@ -255,12 +255,26 @@ class Stability:
     # -- counts and eigenvalues ---------------------------------------------------------
 
     def negative_count(self, K, M=None, shift=0.0):
-        """Negative eigenvalues of K - shift M, from MUMPS's LDL^T (Cholesky) inertia."""
-        A = K
+        """Negative (and zero) eigenvalues of K - shift M, from MUMPS's LDL^T (Cholesky).
+
+        The matrix is first equilibrated by the congruence D A D, D = diag(1 / sqrt(max_j
+        |A_ij|)), which leaves the inertia unchanged (Sylvester): its rows range over 1e9
+        (pole terms m^4 u^2 / r^3 against the slope constraint's mass entries). Measured
+        against LAPACK's eigvalsh (tests/test_stability.py): unequilibrated, MUMPS's
+        default scaling miscounted at 128 cells (P4, Fig. 5's dumbbell: 420 for 516
+        negative eigenvalues), and without scaling its null-pivot test (ICNTL(24), which
+        getInertia needs) took 1 to 3 pivots for zeros at 256 cells (P2, m = 2..4).
+        """
+        A = K.copy()
         if shift:
-            A = K.copy()
             A.axpy(-shift, M, structure=PETSc.Mat.Structure.SUBSET_NONZERO_PATTERN)
-            A.setOption(PETSc.Mat.Option.SYMMETRIC, True)
+        ai, _, av = A.getValuesCSR()
+        big = np.maximum.reduceat(np.abs(av), ai[:-1]) if len(av) else np.zeros(0)
+        big[np.diff(ai) == 0] = 1.0
+        D = A.createVecRight()
+        D.getArray()[:] = 1.0 / np.sqrt(np.where(big > 0, big, 1.0))
+        A.diagonalScale(D, D)
+        A.setOption(PETSc.Mat.Option.SYMMETRIC, True)
         ksp = PETSc.KSP().create(self.comm)
         ksp.setOperators(A)
         ksp.setType("preonly")
@@ -270,16 +284,14 @@ class Stability:
         pc.setFactorSetUpSolverType()
         F = pc.getFactorMatrix()
         F.setMumpsIcntl(13, 1)  # no ScaLAPACK on the root front: the inertia stays exact
-        F.setMumpsIcntl(24, 1)  # detect null pivots (counted as zero; getInertia needs it)
-        # No scaling: with MUMPS's default scaling (ICNTL(8) = 77) the count was wrong at
-        # 128 cells (P4, Fig. 5's dumbbell: 420 negative eigenvalues, LAPACK's eigvalsh and
-        # MUMPS without scaling 516); tests/test_stability.py compares with LAPACK.
-        F.setMumpsIcntl(8, 0)
+        F.setMumpsIcntl(24, 1)  # null-pivot detection (getInertia needs it) ...
+        F.setMumpsCntl(3, 1e-30)  # ... for pivots below 1e-30 |A| only
+        F.setMumpsIcntl(8, 0)  # the matrix is equilibrated already
         pc.setUp()
         neg, zero, pos = F.getInertia()
         ksp.destroy()
-        if A is not K:
-            A.destroy()
+        A.destroy()
+        D.destroy()
         return neg, zero
 
     def eigenvalues(self, K, M, k, n_eigs=4):

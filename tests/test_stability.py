@@ -59,8 +59,8 @@ def test_sphere_index_under_tension():
         assert abs(res["eigenvalues"][0] - (-16.0 if m <= 2 else 20.0 if m == 3 else 180.0)) < 1e-4
 
 
-def at_rest(guess, cells, vhat=0.75):
-    s = ShapeSolver(Scene(reduced_volume=vhat, cells=cells, degree=4), MPI.COMM_SELF)
+def at_rest(guess, cells, vhat=0.75, degree=4):
+    s = ShapeSolver(Scene(reduced_volume=vhat, cells=cells, degree=degree), MPI.COMM_SELF)
     from fenics_membrane import solve
     assert solve(s.scene, guess=guess, solver=s, comm=MPI.COMM_SELF).converged
     return s
@@ -156,6 +156,13 @@ def test_inertia_against_lapack(dumbbell):
             K, M, k, _ = st.matrices(m, fixed)
             dense = K.copy().convert("dense").getDenseArray().copy()
             assert st.negative_count(K)[0] == int(np.sum(np.linalg.eigvalsh(dense) < 0))
+    # P2 on many cells: rows ranging over 1e9 (m^4 / r^3 at the poles); without the
+    # equilibration MUMPS's null-pivot test took zeros here
+    st = Stability(at_rest("oblate", 192, degree=2))
+    for m in (2, 3, 4):
+        K, M, k, _ = st.matrices(m, "w")
+        dense = K.copy().convert("dense").getDenseArray().copy()
+        assert st.negative_count(K) == (int(np.sum(np.linalg.eigvalsh(dense) < 0)), 0)
 
 
 def test_cli_contract(tmp_path):

@@ -341,8 +341,6 @@ class Stability:
         psi, kappa, r = ufl.split(self.solver.u)
         x = fem.Function(self.W)
         x.sub(0).interpolate(fem.Expression(u_func(psi, r, self.z),
-                                            self.V0.element.interpolation_points()
-                                            if compat.OLD else
                                             self.V0.element.interpolation_points()))
         compat.scatter_forward(x)
         # beta: the slope constraint's projection of u_s, with beta's pole conditions

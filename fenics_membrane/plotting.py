@@ -71,6 +71,26 @@ def plot_profiles(results, ax=None, label="reduced_volume", layout="auto"):
     return ax
 
 
+def plot_mode(result, mode, m, amplitude=0.25, ax=None):
+    """The profile (r, z) and the shape perturbed by a stability mode (fenics_membrane/
+    stability.py: Stability.lowest_mode): amplitude max(r) phi, phi = u cos(m theta) along
+    the normal, in the plane theta = 0 (right) and pi (left, where cos(m pi) = (-1)^m)."""
+    plt = _pyplot()
+    ax = ax or plt.figure(figsize=(5, 5)).add_subplot()
+    r, z = np.asarray(result.profile["r"]), np.asarray(result.profile["z"])
+    psi = np.asarray(result.profile["psi"])
+    u = np.interp(np.asarray(result.profile["s"]), mode["s"], mode["u"])
+    for sign, c in ((1, 1.0), (-1, (-1.0) ** m)):
+        d = amplitude * r.max() * c * u
+        ax.plot(sign * r, z, color="0.6", lw=1)
+        ax.plot(sign * (r + d * np.sin(psi)), z - d * np.cos(psi), color="C3", lw=1.5)
+    ax.set_aspect("equal")
+    ax.set_title(f"m = {m}, lambda = {mode['eigenvalue']:.4g}", fontsize="medium")
+    ax.set_xlabel(r"$x$ (the plane $\theta = 0, \pi$)")
+    ax.set_ylabel(r"$z$")
+    return ax
+
+
 def plot_surface(result, ax=None, n_theta=72, color_by="kappa"):
     """The surface of revolution in 3D, coloured by the mean curvature kappa."""
     plt = _pyplot()

@@ -294,8 +294,9 @@ class Stability:
         D.destroy()
         return neg, zero
 
-    def eigenvalues(self, K, M, k, n_eigs=4):
-        """The lowest n_eigs eigenvalues of K x = lambda M x (unit scale), ascending."""
+    def eigenvalues(self, K, M, k, n_eigs=4, vectors=False):
+        """The lowest n_eigs eigenvalues of K x = lambda M x (unit scale), ascending; with
+        vectors, also the eigenvectors (bordered PETSc vectors) in the same order."""
         from slepc4py import SLEPc
         # a shift below the spectrum: no negative eigenvalue of K - sigma M beyond the k rows
         sigma = -1.0
@@ -316,9 +317,37 @@ class Stability:
         ksp.getPC().setType("lu")
         ksp.getPC().setFactorSolverType("mumps")
         eps.solve()
-        vals = sorted(eps.getEigenvalue(i).real for i in range(eps.getConverged()))
+        pairs = sorted((eps.getEigenvalue(i).real, i) for i in range(eps.getConverged()))
+        vals = [v for v, _ in pairs][:n_eigs]
+        vecs = []
+        if vectors:
+            for _, i in pairs[:n_eigs]:
+                x = K.createVecRight()
+                eps.getEigenvector(i, x)
+                vecs.append(x)
         eps.destroy()
-        return vals[:n_eigs]
+        return (vals, vecs) if vectors else vals
+
+    def lowest_mode(self, m, fixed="J"):
+        """The lowest eigenpair of mode m: {"eigenvalue" (scene units), "s", "u"}, u the
+        normal displacement's amplitude at the profile's nodes (every rank, sorted by arc
+        length, scaled to max |u| = 1); phi = u cos(m theta)."""
+        K, M, k, _ = self.matrices(m, fixed)
+        vals, vecs = self.eigenvalues(K, M, k, 1, vectors=True)
+        V, dofs = self.W.sub(0).collapse()
+        n = V.dofmap.index_map.size_local * V.dofmap.index_map_bs
+        dofs = np.asarray(dofs)[:n]
+        x = vecs[0].getArray(readonly=True)
+        own = dofs < self.n_owned
+        t = np.concatenate(self.comm.allgather(V.tabulate_dof_coordinates()[:n][own, 0]))
+        u = np.concatenate(self.comm.allgather(x[dofs[own]]))
+        order = np.argsort(t, kind="stable")
+        u = u[order]
+        u = u / u[np.argmax(np.abs(u))]
+        for A in (K, M, vecs[0]):
+            A.destroy()
+        return {"eigenvalue": vals[0] / self.solver.R**4,
+                "s": t[order] * self.solver.reals["L"], "u": u * self.solver.R}
 
     def mode(self, m, fixed="w", n_eigs=4, area=True, tilt=None, neutral=True):
         """{"index", "eigenvalues" (scene units), "neutral"} of mode m."""

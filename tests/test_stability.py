@@ -276,3 +276,18 @@ def test_demo_stability(tmp_path):
     assert "Vhat 0.400 to 0.950" in summary["prolate/dumbbell"]
     assert "no point" not in summary["stomatocyte"]
     assert (tmp_path / "stability_branches.png").stat().st_size > 10_000
+
+
+def test_lowest_mode_on_the_sphere(tmp_path):
+    """The lowest mode m = 2 at the unit sphere (p0 = 0) is l = 2: u ~ sin(theta)^2 =
+    sin(pi t)^2, with lambda = 24; plot_mode draws it."""
+    from fenics_membrane import plotting
+    from fenics_membrane.api import result_of
+    s = sphere(16, 4, 0.0)
+    mode = Stability(s).lowest_mode(2, "w")
+    exact = np.sin(mode["s"])**2
+    assert abs(mode["eigenvalue"] - 24.0) < 1e-5
+    assert np.max(np.abs(mode["u"] - exact)) < 1e-5
+    ax = plotting.plot_mode(result_of(s, True, "", 0, 0.0), mode, 2)
+    assert len(ax.lines) == 4
+    plotting.save(ax.figure, str(tmp_path / "mode"))

@@ -225,6 +225,9 @@ def test_pitchfork_on_fig5(fig5):
         assert solve(s.scene, guess=br.points[-1], solver=s, comm=MPI.COMM_SELF).converged
         out, _ = stability(s, modes=0, n_eigs=1)
         index[vhat] = (out["fixed_w"]["0"]["index"], out["fixed_J"]["0"]["index"])
+        # the crossing mode breaks the up-down symmetry: u(L - s) = -u(s)
+        u = Stability(s).lowest_mode(0, "w")["u"]
+        assert np.max(np.abs(u + u[::-1])) < 1e-8
     assert index[0.61] == (0, 0) and index[0.625] == (1, 1)
 
 

@@ -373,8 +373,9 @@ class Stability:
         bcs, border = self.border(m, fixed)
         psi, kappa, r = ufl.split(self.solver.u)
         x = fem.Function(self.W)
-        x.sub(0).interpolate(fem.Expression(u_func(psi, r, self.z),
-                                            self.V0.element.interpolation_points()))
+        pts = self.V0.element.interpolation_points  # a method up to dolfinx 0.9, then a property
+        pts = pts() if callable(pts) else pts
+        x.sub(0).interpolate(fem.Expression(u_func(psi, r, self.z), pts))
         compat.scatter_forward(x)
         # beta: the slope constraint's projection of u_s, with beta's pole conditions
         V1, dofs1 = self.W.sub(1).collapse()

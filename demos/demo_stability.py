@@ -85,6 +85,14 @@ if not args.quick:
         pts = below.points[::-1] + (above.points[1:] if above else [])
         branches[name] = api.Branch("reduced_volume", True, pts)
 
+# And Fig. 4's disc (the oblate shape at Vhat = 0.51) spun up from w = 0 to 4, a branch in w.
+
+if not args.quick:
+    disc = [p for p in branches["w = 0 oblate/biconcave"].points
+            if abs(p.reduced_volume - 0.51) < 1e-9][0]
+    branches["Fig. 4 disc, Vhat = 0.51, w = 0 to 4"] = branch(
+        scene.with_(reduced_volume=0.51), "w", 0, 4, 0.25, guess=disc)
+
 # ## Their stability
 #
 # attach() solves each point again on its mesh (one Newton step) and adds
@@ -93,7 +101,9 @@ if not args.quick:
 for name, br in branches.items():
     attach(br, modes=4)
     print(f"\n{name} (P{args.degree}, {args.cells} cells)")
-    print(f"{'Vhat':>7} {'p0':>10} {'I_zz<I_xx':>9}  index fixed w   index fixed J   "
+    x = br.parameter
+    name_x = "Vhat" if x == "reduced_volume" else x
+    print(f"{name_x:>7} {'p0':>10} {'I_zz<I_xx':>9}  index fixed w   index fixed J   "
           f"lowest m=0..2 (fixed J)")
     for p in br.points:
         if not p.stability:
@@ -103,12 +113,13 @@ for name, br in branches.items():
                for f in "wJ"}
         low = " ".join(f"{s['fixed_J'][str(m)]['eigenvalues'][0]:8.3g}" for m in (0, 1, 2))
         tumble = "yes" if p.inertia["I_zz"] < p.inertia["I_xx"] else "no"
-        print(f"{p.reduced_volume:7.4f} {p.p0:10.4f} {tumble:>9}  {idx['w']:14s}  "
+        print(f"{getattr(p, x):7.4f} {p.p0:10.4f} {tumble:>9}  {idx['w']:14s}  "
               f"{idx['J']:14s}  {low}")
     for f in "wJ":
-        ok = [p.reduced_volume for p in br.points if p.stability and p.stability["stable_fixed_" + f]]
-        print(f"  fixed {f}: stable at " + (f"{len(ok)} points, Vhat {min(ok):.3f} to {max(ok):.3f}"
-                                            if ok else "no point"))
+        ok = [getattr(p, x) for p in br.points
+              if p.stability and p.stability["stable_fixed_" + f]]
+        print(f"  fixed {f}: stable at " + (f"{len(ok)} points, {name_x} {min(ok):.3f} to "
+                                            f"{max(ok):.3f}" if ok else "no point"))
 
 # ## A branch diagram
 #
@@ -117,6 +128,8 @@ for name, br in branches.items():
 plt = plotting._pyplot()
 fig, ax = plt.subplots(figsize=(8, 5))
 for name, br in branches.items():
+    if br.parameter != "reduced_volume":
+        continue
     plotting.plot_branch([p for p in br.points if p.stability], ys=("p0",), axes=[ax],
                          label=name)
 ax.set_title("stable (solid) and unstable (dashed) at fixed angular momentum, m = 0..4")

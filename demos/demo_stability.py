@@ -31,7 +31,7 @@ sys.path.insert(0, str(root))  # run from a checkout, installed or not
 
 from fenics_membrane import Scene, api, branch, guesses, plotting, solve  # noqa: E402
 from fenics_membrane.deflation import discover  # noqa: E402
-from fenics_membrane.stability import attach  # noqa: E402
+from fenics_membrane.stability import attach, zero_crossing  # noqa: E402
 
 parser = argparse.ArgumentParser(description="stability of the paper's branches, m = 0..4")
 parser.add_argument("--cells", type=int, default=32)
@@ -120,6 +120,21 @@ for name, br in branches.items():
               if p.stability and p.stability["stable_fixed_" + f]]
         print(f"  fixed {f}: stable at " + (f"{len(ok)} points, {name_x} {min(ok):.3f} to "
                                             f"{max(ok):.3f}" if ok else "no point"))
+
+# ## Where the index changes
+#
+# zero_crossing locates a sign change of a mode's lowest eigenvalue in Vhat (regula falsi,
+# a solve per step): the oblates at rest, and the pitchfork of Fig. 5's branch.
+
+if not args.quick:
+    ob = {round(p.reduced_volume, 6): p for p in branches["w = 0 oblate/biconcave"].points}
+    v2, _ = zero_crossing(scene, ob[0.75], 0.75, 0.73, m=2, tol=1e-6)
+    v0, _ = zero_crossing(scene, ob[0.53], 0.53, 0.51, m=0, tol=1e-6)
+    print(f"\nw = 0 oblate: the m = 2 eigenvalue changes sign at Vhat = {v2:.5f}, "
+          f"the m = 0 one at {v0:.5f}")
+    f5 = {round(p.reduced_volume, 6): p for p in branches["w = 4 Fig. 5 dumbbell"].points}
+    vp, _ = zero_crossing(scene.with_(w=4.0), f5[0.61], 0.61, 0.625, m=0, tol=1e-6)
+    print(f"w = 4 Fig. 5: the m = 0 eigenvalue changes sign at Vhat = {vp:.7f} (the pitchfork)")
 
 # ## A branch diagram
 #

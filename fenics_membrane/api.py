@@ -13,7 +13,7 @@ from dataclasses import asdict, dataclass, field
 import numpy as np
 from mpi4py import MPI
 
-from . import diagnostics, guesses
+from . import diagnostics, guesses, output
 from .scene import InputError, Scene
 from .solver import ALL_TERMS, ShapeSolver
 
@@ -128,6 +128,44 @@ class Branch(_JSONFile):
 CLOSURE_TOL = 1e-5
 
 
+# A converged result's whole residual (fields and constraints, at the unit scale) is at
+# most this times the solver's own absolute tolerance (see own_checks). Measured: the
+# residual of SNES-converged results is below the tolerance itself (1e-13 to 4e-8 from
+# 64 to 16000 P2 cells); one Newton step short of convergence it is 1e-4 or more.
+RESIDUAL_FACTOR = 100
+
+
+def own_tolerance(solver):
+    """The solver's own absolute tolerance of the residual norm at its current state,
+    as ShapeSolver.solve sets it by default (not what -snes_atol may say)."""
+    from . import solver as _s
+    L, p0, p_ext, w, _ = (abs(float(k.value)) for k in solver._real_consts)
+    u = solver.unit
+    scale = max(1.0, p0, p_ext, u.rho * w**2, u.c_kappa)
+    floor = getattr(_s, "ROUNDOFF", 2e-16) * solver.n_global**1.5
+    return max(getattr(_s, "ATOL", 1e-11), floor) * scale
+
+
+def own_checks(solver):
+    """None if the current state solves the discrete problem, else why not.
+
+    The residual (field equations, strong conditions, and the turning, area, volume
+    and rotation constraints as posed) is evaluated afresh; its norm must be within
+    RESIDUAL_FACTOR of own_tolerance, so that -snes_rtol 0.5, -snes_stol 1,
+    -snes_type ksponly or -snes_atol 1e10 cannot make a result converged.
+    """
+    X, F = solver.state(), solver.Fvec.duplicate()
+    solver._residual(None, X, F)
+    solver.set_state(X)
+    norm, tol = F.norm(), own_tolerance(solver)
+    g = solver.constraint_values()
+    if math.isfinite(norm) and norm <= RESIDUAL_FACTOR * tol:
+        return None
+    return (f"the residual norm {norm:.3g} exceeds {RESIDUAL_FACTOR:g} x the solver's "
+            f"tolerance {tol:.3g} (constraints: turning {g[0]:.2g}, area {g[1]:.2g}, "
+            f"volume {g[2]:.2g}): not a solution, whatever SNES reported")
+
+
 def result_of(solver: ShapeSolver, converged, reason, its, seconds, notes=()):
     """Collect a Result from the solver's current state, with its shape diagnostics."""
     s = solver.scene
@@ -141,6 +179,18 @@ def result_of(solver: ShapeSolver, converged, reason, its, seconds, notes=()):
     shape = diagnostics.shape_report(prof, s.radius)
     closure = solver.closure_residual()
     notes = list(notes)
+    if converged and reason != "SPHERE_AT_VHAT_1":  # the sphere is exact (see _sphere)
+        # the result's own checks, whatever tolerances or solver type SNES was given
+        why = own_checks(solver)
+        if why:
+            converged, reason = False, f"CHECK_FAILED ({reason})"
+            notes.append(why)
+    if not (area > 0 and volume > 0):  # a diverged iterate: no reduced volume
+        converged = False
+        notes.append(f"the iterate has area {area:.3g} and volume {volume:.3g}: no shape")
+        vhat = math.nan
+    else:
+        vhat = 3 * volume / (4 * math.pi * (area / (4 * math.pi)) ** 1.5)
     if converged and not abs(closure) < CLOSURE_TOL:
         # Newton solved every other equation, but the redundant one fails: not a closed
         # smooth shape (e.g. a cone at the far pole), a spurious discrete solution
@@ -153,8 +203,7 @@ def result_of(solver: ShapeSolver, converged, reason, its, seconds, notes=()):
         notes=list(notes) + shape["notes"],
         converged=bool(converged), reason=reason, newton_iterations=int(its),
         p0=reals["p0"], p_ext=reals["p_ext"], length=reals["L"],
-        reduced_volume=3 * volume / (4 * math.pi * (area / (4 * math.pi)) ** 1.5),
-        area=area, volume=volume, w=reals["w"], rho=s.rho, c_kappa=s.c_kappa,
+        reduced_volume=vhat, area=area, volume=volume, w=reals["w"], rho=s.rho, c_kappa=s.c_kappa,
         bending_energy=energy, moment_of_inertia=inertia,
         angular_momentum=reals["w"] * inertia, fixed=fixed,
         effective_energy=energy - reals["w"] ** 2 / 2 * inertia,
@@ -167,10 +216,26 @@ def result_of(solver: ShapeSolver, converged, reason, its, seconds, notes=()):
 def initial_guess(scene, guess="oblate", amplitude=0.1):
     """A guess dict: the name of a geometric guess, a Result, or a guess dict itself."""
     if isinstance(guess, Result):
-        return guess.guess()
+        return rescaled(guess, scene.area).guess()
     if isinstance(guess, dict):
         return guess
     return guesses.make(guess, scene, amplitude)
+
+
+def rescaled(res, area):
+    """res carried to another area by the scaling remark (README): lengths by
+    k = sqrt(area / res.area), kappa by 1/k, p0 by 1/k^2, p_ext by 1/k^3, w by 1/k^2."""
+    if not (res.area > 0 and math.isfinite(res.area)) or abs(area / res.area - 1) < 1e-12:
+        return res
+    k = math.sqrt(area / res.area)
+    prof = dict(res.profile)
+    for key in ("s", "r", "z"):
+        prof[key] = [k * v for v in prof.get(key, [])]
+    prof["kappa"] = [v / k for v in prof.get("kappa", [])]
+    out = Result.from_dict(dict(res.as_dict(), profile=prof, area=area, length=k * res.length,
+                                p0=res.p0 / k**2, p_ext=res.p_ext / k**3, w=res.w / k**2))
+    out.notes = list(res.notes) + [f"rescaled from area {res.area:.6g} to {area:.6g}"]
+    return out
 
 
 CHECKED = ("p0", "p_ext", "length", "bending_energy")
@@ -241,14 +306,23 @@ def _sphere(solver, scene):
     return result_of(solver, True, "SPHERE_AT_VHAT_1", 0, 0.0, [note])
 
 
+# Natural continuation refuses grids of more points than this (a step of 1e-300 would
+# otherwise build a list that fills the memory).
+MAX_POINTS = 100000
+
+
 def branch(scene: Scene, parameter, start, stop, step, guess="oblate", amplitude=0.1,
-           comm=MPI.COMM_WORLD, min_step=None, values=None, progress=None):
+           comm=MPI.COMM_WORLD, min_step=None, values=None, progress=None,
+           max_points=MAX_POINTS):
     """Natural-parameter continuation of `parameter` from start to stop.
 
     Every point start + i * step (and stop itself) is solved from the previous
     solution; a failed step is halved until it falls below min_step (default
     step / 64), then the branch stops with completed = False. `values` replaces
     the uniform grid by a given list. progress(i, n, result) is called per point.
+    A grid of more than max_points points is refused (InputError) before any solve.
+    Vhat = 1 on the grid is the sphere (see _sphere); the step away from it starts
+    from the guess. Ctrl-C raises Interrupted, holding the points converged so far.
     """
     if parameter not in PARAMETERS:
         raise InputError(f"unknown continuation parameter {parameter!r}")
@@ -256,20 +330,47 @@ def branch(scene: Scene, parameter, start, stop, step, guess="oblate", amplitude
     if values is None:
         if not (step > 0 and math.isfinite(step)):
             raise InputError(f"step must be a positive number, got {step!r}")
-        n = int(math.floor(abs(stop - start) / step + 1e-9))
+        n = abs(stop - start) / step
+        if not n < max_points:
+            raise InputError(f"step {step!r} from {start!r} to {stop!r} makes more than "
+                             f"{max_points} points")
+        n = int(math.floor(n + 1e-9))
         sign = 1.0 if stop >= start else -1.0
         values = [start + sign * i * step for i in range(n + 1)]
         if abs(values[-1] - stop) > 1e-12 * max(1.0, abs(stop)):
             values.append(stop)
         values[-1] = stop
+    if len(values) > max_points:
+        raise InputError(f"{len(values)} values make more than {max_points} points")
     min_step = min_step if min_step is not None else (step or abs(values[-1] - values[0])) / 64
+    points = []
+    try:
+        return _natural(scene, name, values, guess, amplitude, comm, min_step, progress, points)
+    except KeyboardInterrupt:
+        raise Interrupted(Branch(parameter=name, completed=False,
+                                 points=[p for p in points if p.converged])) from None
+
+
+class Interrupted(KeyboardInterrupt):
+    """Ctrl-C in a branch: .partial is a Branch (completed = False) of the converged points."""
+
+    def __init__(self, partial):
+        super().__init__()
+        self.partial = partial
+
+
+def _sphere_at(scene, name, value):
+    return name == "reduced_volume" and value == 1 and scene.p_ext is None
+
+
+def _natural(scene, name, values, guess, amplitude, comm, min_step, progress, points):
+    """The loop of branch; points fills up as they converge."""
 
     first = scene.with_(**{name: values[0]})
     terms = set()
     for v in values:
         terms |= set(ShapeSolver.terms_of(scene.with_(**{name: v})))
     solver = ShapeSolver(first, comm, terms=[t for t in ALL_TERMS if t in terms])
-    points = []
     res = solve(first, guess, amplitude, comm, solver)
     if progress:
         progress(0, len(values), res)
@@ -277,18 +378,31 @@ def branch(scene: Scene, parameter, start, stop, step, guess="oblate", amplitude
         return Branch(parameter=name, completed=False, points=[res])
     points.append(res)
     current, state = values[0], solver.state()
+    if _sphere_at(scene, name, current):
+        state = None  # the sphere is where branches meet: leave it from the guess
     for i, target in enumerate(values[1:], 1):
         h = target - current
         while True:
             trial = current + h
-            solver.set_state(state)
-            solver.set_parameters(scene.with_(**{name: trial}))
-            res = result_of(solver, *solver.solve())
+            here = scene.with_(**{name: trial})
+            if _sphere_at(scene, name, trial):
+                res = _sphere(solver, here)
+            elif state is None:
+                solver.set_parameters(here)
+                solver.set_guess(initial_guess(here, guess if isinstance(guess, str)
+                                               else "oblate", amplitude))
+                res = result_of(solver, *solver.solve())
+            else:
+                solver.set_state(state)
+                solver.set_parameters(here)
+                res = result_of(solver, *solver.solve())
             if res.converged and res.crosses_axis:
                 return _pinched(name, points, res)
             if res.converged:
                 points.append(res)
                 current, state = trial, solver.state()
+                if _sphere_at(scene, name, current):
+                    state = None
                 if abs(current - target) <= 1e-12 * max(1.0, abs(target)):
                     current = target
                     break
@@ -329,10 +443,25 @@ def arclength(scene: Scene, parameter, start, stop, ds, guess="oblate", amplitud
     ends when the parameter reaches stop (then a last point sits on stop), leaves bounds
     (default: between start and stop; past a fold the branch runs back), or after
     max_points. Folds are reported with their location; Branch.pieces() splits there.
+    Ctrl-C raises Interrupted, holding the points converged so far.
     """
     name = PARAMETERS.get(parameter)
     if name not in ("reduced_volume", "w"):
         raise InputError(f"unknown continuation parameter {parameter!r}")
+    if not (isinstance(max_points, int) and max_points >= 2):
+        raise InputError(f"max_points must be an integer >= 2, got {max_points!r}")
+    points, folds = [], []
+    try:
+        return _arclength(scene, name, start, stop, ds, guess, amplitude, comm, max_points,
+                          min_ds, max_ds, bounds, progress, points, folds)
+    except KeyboardInterrupt:
+        raise Interrupted(Branch(parameter=name, completed=False, folds=folds,
+                                 points=[p for p in points if p.converged])) from None
+
+
+def _arclength(scene, name, start, stop, ds, guess, amplitude, comm, max_points, min_ds,
+               max_ds, bounds, progress, points, folds):
+    """The loop of arclength; points and folds fill up as they are found."""
     if not (ds > 0 and math.isfinite(ds)):
         raise InputError(f"ds must be a positive number, got {ds!r}")
     min_ds, max_ds = min_ds or ds / 256, max_ds or 4 * ds
@@ -346,7 +475,6 @@ def arclength(scene: Scene, parameter, start, stop, ds, guess="oblate", amplitud
         (lambda res: res.w)  # noqa: E731
 
     # two points by natural continuation
-    points, folds = [], []
     res = solve(first, guess, amplitude, comm, solver)
     if not res.converged:
         return Branch(parameter=name, completed=False, points=[res])
@@ -365,6 +493,9 @@ def arclength(scene: Scene, parameter, start, stop, ds, guess="oblate", amplitud
     d01 = X1.copy()
     d01.axpy(-1.0, X0)
     per_unit = math.sqrt(solver.arc_dot(d01, d01)) / ds
+    if not (per_unit > 0 and math.isfinite(per_unit)):
+        raise InputError(f"ds {ds!r} is too small: the first step does not move the solution")
+    sampled = [value(p) for p in points]
     step = ds
     lo, hi = bounds if bounds is not None else sorted((start, stop))
     completed = False
@@ -394,14 +525,25 @@ def arclength(scene: Scene, parameter, start, stop, ds, guess="oblate", amplitud
                 break
             continue
         X2 = solver.state()
+        res = result_of(solver, converged, reason, its, seconds)  # checked as posed
         solver.set_arclength(None, None, None)
-        res = result_of(solver, converged, reason, its, seconds)
         if res.crosses_axis:
             return _pinched(name, points, res, folds)
-        v1, v2 = value(points[-1]), value(res)
-        if (v1 - value(points[-2])) * (v2 - v1) < 0:  # the parameter turned back
-            folds.append({"index": len(points) - 1, name: v1,
-                          "note": f"fold: the branch turns at {name} = {v1:.6g}"})
+        v0, v1, v2 = sampled[-2], sampled[-1], value(res)
+        if (v1 - v0) * (v2 - v1) < 0:  # the parameter turned back
+            fold = locate_fold(solver, name, [X0, X1, X2], [v0, v1, v2], value)
+            if fold is None:  # the refinement failed: the sampled extreme, said so
+                folds.append({"index": len(points) - 1, name: v1, "located": False,
+                              "note": f"fold: the branch turns near {name} = {v1:.6g} "
+                                      f"(the sampled point; locating it failed)"})
+            else:
+                at, fres = fold
+                k = len(points) - 1 + (at > 1)  # the fold lies between the samples
+                points.insert(k, fres)
+                folds.append({"index": k, name: value(fres), "located": True,
+                              "note": f"fold: the branch turns at {name} = "
+                                      f"{value(fres):.8g}"})
+            solver.set_state(X2)
         reached = (v2 - stop) * sign >= 0 and (v2 - v1) * sign > 0
         if reached or not (lo - 1e-12 <= v2 <= hi + 1e-12):
             if reached:
@@ -412,11 +554,74 @@ def arclength(scene: Scene, parameter, start, stop, ds, guess="oblate", amplitud
                 completed = end.converged
             break
         points.append(res)
+        sampled.append(v2)
         if progress:
             progress(len(points), max_points, res)
         X0, X1 = X1, X2
         step = min(max_ds, step * 1.5) if its <= 4 else step
     return Branch(parameter=name, completed=completed, points=points, folds=folds)
+
+
+def _quadratic_extremum(x, y):
+    """The vertex (x*, y*) of the parabola through three points (x, y), or None."""
+    c2, c1, c0 = np.polyfit(np.asarray(x) - x[1], y, 2)
+    if not (c2 != 0 and math.isfinite(c2)):
+        return None
+    xs = -c1 / (2 * c2)
+    return x[1] + xs, c0 + c1 * xs + c2 * xs**2
+
+
+def locate_fold(solver, name, states, values, value, refinements=(8.0, 64.0)):
+    """The fold between three arclength points whose parameter turns back.
+
+    The branch near the fold is parameterised by sigma = <t, X - X_a>, t the unit chord
+    from the first to the last point (transversal to the branch there), and the
+    parameter v(sigma) is smooth with its extremum at the fold. The vertex of the
+    parabola through the three samples is refined by solves of the arclength system
+    <t, X - (X_a + sigma t)> = 0 at sigma* and sigma* +- delta (delta = the samples'
+    spread / 8, then / 64): the error of the vertex falls as delta^4, so the fold is
+    located to round-off of the parameter, whatever the step size. Returns (where, Result)
+    with where in {1, 2} (before or after the middle sample), or None if a solve failed.
+    """
+    Xa = states[0]
+    t = states[2].copy()
+    t.axpy(-1.0, Xa)
+    t.scale(1.0 / math.sqrt(solver.arc_dot(t, t)))
+    sig = [solver.arc_dot(t, X, Xa) for X in states]
+    if not sig[0] < sig[1] < sig[2]:
+        return None
+    est = _quadratic_extremum(sig, values)
+    spread = sig[2] - sig[0]
+
+    def at(sigma):
+        pred = Xa.copy()
+        pred.axpy(sigma, t)
+        near = min(range(3), key=lambda i: abs(sig[i] - sigma))
+        solver.set_state(states[near])
+        solver.set_arclength(name, t, pred)
+        try:
+            ok, reason, its, seconds = solver.solve()
+            res = result_of(solver, ok, reason, its, seconds) if ok else None
+        finally:
+            solver.set_arclength(None, None, None)
+        return res if res is not None and res.converged else None
+
+    for div in refinements:
+        if est is None or not sig[0] < est[0] < sig[2]:
+            return None
+        d = spread / div
+        trial = [at(est[0] + k * d) for k in (-1, 0, 1)]
+        if any(r is None for r in trial):
+            return None
+        est = _quadratic_extremum([est[0] - d, est[0], est[0] + d], [value(r) for r in trial])
+    if est is None or not sig[0] < est[0] < sig[2]:
+        return None
+    fres = at(est[0])
+    if fres is None:
+        return None
+    fres.notes.append(f"the fold of the branch, located (sigma = {est[0]:.6g} along the "
+                      f"chord; parabola vertex {name} = {est[1]:.10g})")
+    return (1 if est[0] < sig[1] else 2), fres
 
 
 def points_at(scene: Scene, targets, start=0.95, guess="oblate", amplitude=0.1,
@@ -445,11 +650,12 @@ def points_at(scene: Scene, targets, start=0.95, guess="oblate", amplitude=0.1,
 
 
 def save_json(obj, path, comm=MPI.COMM_WORLD):
-    """Write a Result or Branch as JSON (rank 0 writes)."""
-    if comm.rank == 0:
-        with open(path, "w") as f:
-            json.dump(obj.as_dict(), f)
-    comm.Barrier()
+    """Write a Result or Branch as JSON (rank 0 writes, atomically: fenics_membrane/output.py).
+
+    Non-finite numbers (a diverged iterate) are written as null, which load reads back
+    as NaN; an OutputError is raised on every rank if the file cannot be written.
+    """
+    output.write_json(path, obj.as_dict() if comm.rank == 0 else None, comm)
 
 
 CSV_COLUMNS = ("reduced_volume", "w", "p0", "p_ext", "length", "area", "volume",
@@ -460,24 +666,43 @@ CSV_COLUMNS = ("reduced_volume", "w", "p0", "p_ext", "length", "area", "volume",
 
 
 def save_csv(results, path, comm=MPI.COMM_WORLD):
-    """One row per Result (a Branch's points, or a list), the scalar fields as columns."""
+    """One row per Result (a Branch's points, or a list), the scalar fields as columns
+    (written atomically by rank 0)."""
     import csv
+    import io
     points = results.points if isinstance(results, Branch) else list(results)
+    text = None
     if comm.rank == 0:
-        with open(path, "w", newline="") as f:
-            out = csv.writer(f)
-            out.writerow(CSV_COLUMNS + ("min_neck_radius",))
-            for p in points:
-                neck = min((n["r"] for n in p.necks), default="")
-                out.writerow([getattr(p, k) for k in CSV_COLUMNS] + [neck])
-    comm.Barrier()
+        buf = io.StringIO()
+        out = csv.writer(buf)
+        out.writerow(CSV_COLUMNS + ("min_neck_radius",))
+        for p in points:
+            neck = min((n["r"] for n in p.necks), default="")
+            out.writerow([getattr(p, k) for k in CSV_COLUMNS] + [neck])
+        text = buf.getvalue()
+    output.write_text(path, text, comm)
+
+
+_NUMBERS = {k for k, f in Result.__dataclass_fields__.items() if f.type in (float, "float")}
+
+
+def _nan_for_null(d):
+    """null numbers (save_json writes NaN and inf so) back to NaN."""
+    if isinstance(d, dict) and "points" in d and isinstance(d["points"], list):
+        return dict(d, points=[_nan_for_null(p) for p in d["points"]])
+    if isinstance(d, dict) and "converged" in d:
+        d = {k: (math.nan if v is None and k in _NUMBERS else v) for k, v in d.items()}
+        if isinstance(d.get("profile"), dict):
+            d["profile"] = {k: [math.nan if x is None else x for x in v] if isinstance(v, list)
+                            else v for k, v in d["profile"].items()}
+    return d
 
 
 def load(path):
     """A Result or a Branch from a solve or branch JSON file."""
     try:
         with open(path) as f:
-            d = json.load(f)
+            d = _nan_for_null(json.load(f))
         if "points" in d:
             return Branch(parameter=d["parameter"], completed=d["completed"],
                           points=[Result.from_dict(p) for p in d["points"]],
@@ -488,7 +713,11 @@ def load(path):
 
 
 def load_start(path):
-    """A Result from a solve or branch JSON file: the last converged point of a branch."""
+    """A Result from a solve or branch JSON file: the last converged point of a branch.
+
+    The start must be usable: a converged result whose profile {s, psi, kappa, r} holds
+    at least three finite samples with s increasing from 0 to L > 0, and finite reals.
+    """
     try:
         obj = load(path)
     except InputError as e:
@@ -497,5 +726,32 @@ def load_start(path):
         pts = [p for p in obj.points if p.converged]
         if not pts:
             raise InputError(f"--start {path}: the branch has no converged point")
-        return pts[-1]
+        obj = pts[-1]
+    why = start_problem(obj)
+    if why:
+        raise InputError(f"--start {path}: {why}")
     return obj
+
+
+def start_problem(res):
+    """None if res can start a solve, else what is wrong with it."""
+    prof = res.profile or {}
+    try:
+        arrays = {k: np.asarray(prof[k], dtype=float) for k in ("s", "psi", "kappa", "r")}
+    except (KeyError, TypeError, ValueError) as e:
+        return f"its profile is incomplete or not numbers ({e})"
+    n = {len(a) if a.ndim == 1 else -1 for a in arrays.values()}
+    if len(n) != 1 or min(n) < 3:
+        return "its profile needs s, psi, kappa, r of one length, at least 3 samples"
+    if not all(np.isfinite(a).all() for a in arrays.values()):
+        return "its profile holds non-finite values (NaN or inf)"
+    s = arrays["s"]
+    reals = [res.length, res.p0, res.p_ext, res.w, res.area]
+    if not all(isinstance(v, (int, float)) and math.isfinite(v) for v in reals):
+        return "its length, p0, p_ext, w or area is not a finite number"
+    if not (res.length > 0 and res.area > 0):
+        return f"its length {res.length!r} and area {res.area!r} must be positive"
+    if abs(s[0]) > 1e-12 * res.length or not (np.diff(s) > 0).all() \
+            or abs(s[-1] - res.length) > 1e-8 * res.length:
+        return "its arc length s must increase from 0 to the length L"
+    return None

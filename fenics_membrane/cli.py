@@ -1,26 +1,91 @@
-"""Command line: `fenics-membrane solve ...` and `fenics-membrane branch ...`.
+"""Equilibrium shapes of fluid membranes: fenics-membrane COMMAND [options] [-petsc_option ...].
 
-Arguments with one leading dash (-snes_monitor, -pc_factor_mat_solver_type mumps)
-go to the PETSc options database. Exit status: 0 success, 1 not converged or
-not completed (the JSON is still written), 2 bad input.
+commands:
+  solve     one equilibrium shape            branch    a branch, natural or pseudo-arclength
+  discover  distinct solutions by deflation  sweep     a (w, Vhat) grid over the MPI ranks
+  plot      figures of a saved result        export    ParaView files and CSV of a result
+
+PETSc: arguments with one dash (-snes_monitor, -snes_linesearch_type l2,
+-pc_factor_mat_solver_type superlu_dist) go to PETSc's options database; invalid ones
+are refused. A result is "converged" only if its own checks pass (the whole residual,
+with the area, volume and turning constraints, at the solver's own tolerance, and the
+closure residual), whatever SNES options were given.
+
+Output (--json, --csv, figures, XDMF) is written to a temporary file beside the target
+and renamed, never half-written; paths are checked before any computation. A result
+that did not converge (a branch not completed) never replaces an existing file: it is
+written beside it, NAME.not-converged.EXT.
+
+exit status: 0 success; 1 not converged, branch not completed or nothing found (files
+are still written); 2 bad input or an output that cannot be written (one line on
+stderr); 130 interrupted by Ctrl-C (a branch's converged points are saved first).
 """
 
 import argparse
 import math
+import os
+import re
+import sys
 
 import numpy as np
-import os
-import sys
 
 from .scene import FOUR_PI, InputError
 
+# Options a command does not use, refused with the reason (and not in its --help).
+UNUSED = {
+    "discover": {"p_ext": "discover works at a given volume",
+                 "angular_momentum": "discover works at a given w",
+                 "guess": "discover runs from its own starts",
+                 "guess_amplitude": "discover runs from its own starts",
+                 "guess_harmonics": "discover runs from its own starts",
+                 "start": "discover runs from its own starts",
+                 "check": "discover has no error check"},
+    "sweep": {"reduced_volume": "sweep takes --reduced-volumes",
+              "p_ext": "sweep works at given volumes",
+              "angular_momentum": "sweep works at given w",
+              "w": "sweep takes --w-values",
+              "start": "sweep starts every w from --guess at Vhat = 0.95",
+              "guess_harmonics": "sweep starts every w from --guess at Vhat = 0.95"},
+}
+LIMITS = {"amplitude": 10.0, "harmonic": 64, "n_theta": 4096, "max_points": 100000,
+          "max_solutions": 1000}
+
 
 class _Parser(argparse.ArgumentParser):
+    def __init__(self, *args, **kwargs):
+        kwargs.setdefault("allow_abbrev", False)
+        kwargs.setdefault("formatter_class", argparse.RawDescriptionHelpFormatter)
+        super().__init__(*args, **kwargs)
+
     def error(self, message):
         raise InputError(message)
 
 
-def _physics(p, with_volume):
+class _Hidden:
+    """add_argument for the options a command does not use: accepted by the parser,
+    hidden from --help, and refused by _refuse_unused with the reason."""
+
+    def __init__(self, p, unused):
+        self.p, self.unused = p, unused
+
+    def add_argument(self, *flags, **kw):
+        dest = kw.get("dest") or flags[0].lstrip("-").replace("-", "_")
+        if dest in self.unused:
+            kw = {"action": "store_true"} if kw.get("action") == "store_true" else \
+                {"metavar": kw.get("metavar", "X")}
+            return self.p.add_argument(*flags, dest=dest, default=None, help=argparse.SUPPRESS,
+                                       **kw)
+        return self.p.add_argument(*flags, **kw)
+
+
+def _refuse_unused(args):
+    for dest, why in UNUSED.get(args.command, {}).items():
+        if getattr(args, dest, None) not in (None, False):
+            raise InputError(f"{args.command} does not use --{dest.replace('_', '-')}: {why}")
+
+
+def _physics(p, with_volume, unused=()):
+    p = _Hidden(p, unused)
     p.add_argument("--reduced-volume", type=float, metavar="X",
                    help="reduced volume Vhat = 3V / (4 pi R^3) in (0, 1]"
                    + (" (with --p-ext: the starting shape's)" if with_volume
@@ -34,6 +99,7 @@ def _physics(p, with_volume):
     p.add_argument("--c-kappa", type=float, default=1.0, help="bending rigidity (default 1)")
     p.add_argument("--area", type=float, default=FOUR_PI, help="area A (default 4 pi)")
     p.add_argument("--guess", choices=["oblate", "prolate", "sphere-s2"], default="oblate",
+                   metavar="{oblate,prolate,sphere-s2}",
                    help="initial guess: spheroid of the requested Vhat, or sphere + amplitude S2")
     p.add_argument("--guess-amplitude", type=float, default=0.1,
                    help="amplitude of S2 for --guess sphere-s2 (> 0 prolate, < 0 oblate)")
@@ -47,7 +113,7 @@ def _physics(p, with_volume):
     p.add_argument("--grading", type=float, default=0.0, metavar="A",
                    help="mesh grading toward the poles in [0, 1): pole cells are 1 - A times "
                         "the uniform size (default 0)")
-    p.add_argument("--json", metavar="FILE", help="write the result as JSON")
+    p.add_argument("--json", metavar="FILE", help="write the result as JSON (atomically)")
     if with_volume:
         p.add_argument("--check", action="store_true",
                        help="estimate the discretisation error by solving again on 2x cells")
@@ -55,54 +121,87 @@ def _physics(p, with_volume):
 
 
 def parser():
-    p = _Parser(prog="fenics-membrane", description=__doc__.splitlines()[0])
-    sub = p.add_subparsers(dest="command", required=True, parser_class=_Parser)
-    s = sub.add_parser("solve", help="solve for one equilibrium shape")
+    doc = __doc__.split("\n\n", 1)
+    p = _Parser(prog="fenics-membrane", description=doc[0], epilog=doc[1])
+    from . import __version__
+    p.add_argument("--version", action="version", version=f"fenics-membrane {__version__}")
+    sub = p.add_subparsers(dest="command", required=True, parser_class=_Parser, metavar="COMMAND")
+    s = sub.add_parser("solve", help="solve for one equilibrium shape", epilog=doc[1])
     _physics(s, with_volume=True)
-    b = sub.add_parser("branch", help="follow a branch by natural-parameter continuation")
+    b = sub.add_parser("branch", help="follow a branch: natural-parameter continuation, or "
+                                      "pseudo-arclength through folds (--method arclength)",
+                       epilog=doc[1])
     _physics(b, with_volume=False)
-    b.add_argument("--parameter", choices=["reduced-volume", "w"], default="reduced-volume")
-    b.add_argument("--from", dest="start_value", type=float, required=True)
-    b.add_argument("--to", dest="stop_value", type=float, required=True)
-    b.add_argument("--step", type=float, required=True, help="positive step size")
+    b.add_argument("--parameter", choices=["reduced-volume", "w"], default="reduced-volume",
+                   help="the continuation parameter (default reduced-volume; w at the fixed "
+                        "--reduced-volume)")
+    b.add_argument("--from", dest="start_value", type=float, required=True, metavar="X",
+                   help="the parameter's first value")
+    b.add_argument("--to", dest="stop_value", type=float, required=True, metavar="X",
+                   help="the parameter's last value")
+    b.add_argument("--step", type=float, required=True,
+                   help="positive step size (arclength: the first step, below |to - from|)")
     b.add_argument("--csv", metavar="FILE", help="write the branch as CSV, one row per point")
     b.add_argument("--method", choices=["natural", "arclength"], default="natural",
                    help="natural-parameter continuation (default), or pseudo-arclength, "
-                        "which passes folds (--step is then the first arclength step)")
-    b.add_argument("--max-points", type=int, default=400, help="arclength: at most this many")
-    d = sub.add_parser("discover", help="distinct solutions at one scene, by deflation")
-    _physics(d, with_volume=True)
-    d.add_argument("--max-solutions", type=int, default=12)
+                        "which passes folds and locates them (--step is then the first "
+                        "arclength step)")
+    b.add_argument("--max-points", type=int, default=None,
+                   help="at most this many points (arclength: 400 by default; natural: "
+                        "100000, the grid is refused beyond)")
+    d = sub.add_parser("discover", help="distinct solutions at one scene, by deflation",
+                       epilog=doc[1])
+    _physics(d, with_volume=True, unused=UNUSED["discover"])
+    d.add_argument("--max-solutions", type=int, default=12,
+                   help="stop after this many distinct solutions (default 12)")
     d.add_argument("--per-start", type=int, default=4,
                    help="deflated solves from each start before the next (default 4)")
-    w = sub.add_parser("sweep", help="a grid of (w, Vhat), spread over the MPI ranks")
-    _physics(w, with_volume=False)
+    w = sub.add_parser("sweep", help="a grid of (w, Vhat), spread over the MPI ranks",
+                       epilog=doc[1])
+    _physics(w, with_volume=False, unused=UNUSED["sweep"])
     w.add_argument("--w-values", required=True, metavar="W,...", help="comma-separated w")
     w.add_argument("--reduced-volumes", required=True, metavar="V,...",
                    help="comma-separated Vhat, reached by continuation from 0.95")
     w.add_argument("--csv", metavar="FILE", help="write one row per grid point")
-    f = sub.add_parser("plot", help="figures (PNG and PDF) of a solve or branch JSON")
+    f = sub.add_parser("plot", help="figures (PNG and PDF) of a solve or branch JSON",
+                       epilog=doc[1])
     f.add_argument("file", help="a solve or branch JSON")
     f.add_argument("--out", metavar="STEM", help="file name stem (default: the JSON's)")
     f.add_argument("--x", choices=["reduced-volume", "w"], default=None,
                    help="the branch diagram's abscissa (default: the branch parameter)")
-    e = sub.add_parser("export", help="ParaView files (XDMF, and VTX where available) and CSV")
+    e = sub.add_parser("export", help="ParaView files (XDMF, and VTX where available) and CSV",
+                       epilog=doc[1])
     e.add_argument("file", help="a solve or branch JSON")
     e.add_argument("--out", metavar="STEM", help="file name stem (default: the JSON's)")
     e.add_argument("--point", type=int, default=-1,
                    help="which branch point to write in 3D (default: the last converged)")
-    e.add_argument("--n-theta", type=int, default=64, help="angles of the surface mesh")
+    e.add_argument("--n-theta", type=int, default=64,
+                   help=f"angles of the surface mesh, 3 to {LIMITS['n_theta']} (default 64)")
     for q in (f, e):
         q.add_argument("--quiet", action="store_true", help="print nothing but errors")
     return p
 
 
+def _is_number(token):
+    try:
+        float(token)
+        return True
+    except ValueError:
+        return False
+
+
 def _is_petsc(token):
-    return token.startswith("-") and not token.startswith("--") and token[1:2].isalpha()
+    """-name, not --name, and not a number such as -inf or -1e3 (an option's value)."""
+    return token.startswith("-") and not token.startswith("--") and token[1:2].isalpha() \
+        and not _is_number(token)
 
 
 def _split_petsc(argv):
-    """Split argv into ours (--long) and PETSc's (-single_dash, each with its value if any)."""
+    """Split argv into ours (--long) and PETSc's (-single_dash, each with its value if any).
+
+    A negative number after one of our flags (--w -inf, --guess-amplitude -0.2) is that
+    flag's value, joined as --flag=value so that argparse takes it so too.
+    """
     ours, petsc, i = [], [], 0
     while i < len(argv):
         if _is_petsc(argv[i]):
@@ -110,32 +209,180 @@ def _split_petsc(argv):
                 and not _is_petsc(argv[i + 1])
             petsc += argv[i:i + 1 + has_value]
             i += 1 + has_value
+        elif argv[i].startswith("--") and "=" not in argv[i] and i + 1 < len(argv) \
+                and argv[i + 1].startswith("-") and _is_number(argv[i + 1]):
+            ours.append(f"{argv[i]}={argv[i + 1]}")
+            i += 2
         else:
             ours.append(argv[i])
             i += 1
     return ours, petsc
 
 
-def _notes(results, comm):
-    """Diagnoses (closing necks, self-intersection, Vhat = 1) go to stderr, one line each."""
+def _notes(results, comm, limit=12):
+    """Diagnoses (closing necks, self-intersection, Vhat = 1) go to stderr, one line each.
+
+    Notes that differ only in their numbers are printed once, with how many points
+    share them; at most `limit` lines, then a count of the rest (all are in the JSON).
+    """
+    if comm.rank != 0:
+        return
+    groups = {}
+    for res in results:
+        for note in res.notes:
+            key = re.sub(r"[-+]?\d[\d.]*(e[-+]?\d+)?", "#", note)
+            groups.setdefault(key, []).append((res, note))
+    lines = []
+    for items in groups.values():
+        res, note = items[0]
+        more = f" (and {len(items) - 1} similar)" if len(items) > 1 else ""
+        lines.append(f"fenics-membrane: note: Vhat={res.reduced_volume:.6g} w={res.w:.6g}: "
+                     f"{note}{more}")
+    for line in lines[:limit]:
+        print(line, file=sys.stderr)
+    if len(lines) > limit:
+        print(f"fenics-membrane: note: {len(lines) - limit} more kinds of notes (see the JSON)",
+              file=sys.stderr)
+
+
+def _say(comm, text):
     if comm.rank == 0:
-        for res in results:
-            for note in res.notes:
-                print(f"fenics-membrane: note: Vhat={res.reduced_volume:.6g} w={res.w:.6g}: {note}",
-                      file=sys.stderr)
+        print(f"fenics-membrane: {text}", file=sys.stderr)
+
+
+def _check_petsc(petsc):
+    """Refuse PETSc options that PETSc rejects or that make no sense (InputError)."""
+    from mpi4py import MPI
+    from petsc4py import PETSc
+    opts = PETSc.Options()
+
+    def trial():
+        snes = PETSc.SNES().create(MPI.COMM_SELF)
+        try:
+            snes.setFromOptions()
+            snes.getKSP().setFromOptions()
+            rtol, atol, stol, max_it = snes.getTolerances()
+            if max_it < 0 or not all(math.isfinite(v) and v >= 0 for v in (rtol, atol, stol)):
+                return "tolerances must be finite and >= 0, -snes_max_it >= 0"
+        except PETSc.Error as e:
+            kind = {56: "not supported", 62: "invalid argument", 63: "out of range or not "
+                    "a number", 86: "unknown type"}.get(e.ierr, "rejected")
+            return f"{kind}: PETSc error {e.ierr}"
+        finally:
+            snes.destroy()
+        return None
+
+    if trial() is None:
+        return
+    # find the culprit: each option alone
+    pairs, i = [], 0
+    while i < len(petsc):
+        has_value = i + 1 < len(petsc) and not _is_petsc(petsc[i + 1])
+        pairs.append(petsc[i:i + 1 + has_value])
+        i += 1 + has_value
+    every = dict(opts.getAll())
+    for k in every:
+        opts.delValue(k)
+    try:
+        for pair in pairs:
+            opts.insertString(" ".join(pair))
+            why = trial()
+            for k in dict(opts.getAll()):
+                opts.delValue(k)
+            if why:
+                raise InputError(f"PETSc option {' '.join(pair)}: invalid ({why})")
+        raise InputError(f"PETSc options {' '.join(petsc)}: invalid together")
+    finally:
+        for k, v in every.items():
+            opts.setValue(k, v)
+
+
+def _finite(args, dest, flag=None):
+    v = getattr(args, dest, None)
+    if v is not None and not math.isfinite(v):
+        raise InputError(f"{flag or '--' + dest.replace('_', '-')} must be a finite number, "
+                         f"got {v!r}")
+
+
+def _validate(args, comm):
+    """What can be checked before any solve, with the flag's own name in the message."""
+    _refuse_unused(args)
+    for dest in ("guess_amplitude", "step", "start_value", "stop_value"):
+        flag = {"start_value": "--from", "stop_value": "--to"}.get(dest)
+        _finite(args, dest, flag)
+    a = getattr(args, "guess_amplitude", None)
+    if a is not None and not abs(a) <= LIMITS["amplitude"]:
+        raise InputError(f"--guess-amplitude must lie in [-{LIMITS['amplitude']:g}, "
+                         f"{LIMITS['amplitude']:g}], got {a!r}")
+    if getattr(args, "cells", None) is not None and args.cells < comm.size:
+        raise InputError(f"--cells {args.cells} on {comm.size} ranks: every rank needs a cell "
+                         f"(take --cells >= {comm.size})")
+    mp = getattr(args, "max_points", None)
+    if mp is not None and not 2 <= mp <= LIMITS["max_points"]:
+        raise InputError(f"--max-points must lie in [2, {LIMITS['max_points']}], got {mp}")
+    for dest in ("max_solutions", "per_start"):
+        v = getattr(args, dest, None)
+        if v is not None and not 1 <= v <= LIMITS["max_solutions"]:
+            raise InputError(f"--{dest.replace('_', '-')} must lie in [1, "
+                             f"{LIMITS['max_solutions']}], got {v}")
+    nt = getattr(args, "n_theta", None)
+    if nt is not None and not 3 <= nt <= LIMITS["n_theta"]:
+        raise InputError(f"--n-theta must lie in [3, {LIMITS['n_theta']}], got {nt}")
+
+
+def _harmonics(text, area):
+    from . import guesses
+    try:
+        amps = {int(k): float(v) for k, v in (item.split(":") for item in text.split(","))}
+    except ValueError:
+        raise InputError(f"--guess-harmonics wants L:A,... got {text!r}") from None
+    if not amps or any(not 1 <= l <= LIMITS["harmonic"] for l in amps) or \
+            not all(math.isfinite(a) and abs(a) <= LIMITS["amplitude"] for a in amps.values()):
+        raise InputError(f"--guess-harmonics: degrees L in [1, {LIMITS['harmonic']}] and "
+                         f"amplitudes in [-{LIMITS['amplitude']:g}, {LIMITS['amplitude']:g}], "
+                         f"got {text!r}")
+    return guesses.sphere_harmonics(amps, area)
+
+
+def _outputs(args):
+    """The files a command will write, checked before any work."""
+    if args.command in ("plot", "export"):
+        stem = args.out or os.path.splitext(args.file)[0]
+        return [f"{stem}_surface.xdmf"] if args.command == "export" else [f"{stem}_surface.png"]
+    return [getattr(args, "json", None), getattr(args, "csv", None)]
+
+
+def _save(write, obj, path, ok, comm):
+    """write(obj, path, comm), or beside path when obj failed and path already exists."""
+    if not path:
+        return
+    if not ok and comm.bcast(os.path.exists(path) if comm.rank == 0 else None, root=0):
+        other = _beside(path)
+        _say(comm, f"note: {path} exists and this result did not converge (or the branch "
+                   f"is not complete): written to {other} instead")
+        path = other
+    write(obj, path, comm)
+
+
+def _beside(path):
+    from .output import beside
+    return beside(path)
 
 
 def run(argv):
     ours, petsc = _split_petsc(argv)
     args = parser().parse_args(ours)
+    from mpi4py import MPI
+    comm = MPI.COMM_WORLD
+    _validate(args, comm)
     from petsc4py import PETSc
     if petsc:
         PETSc.Options().insertString(" ".join(petsc))
+        _check_petsc(petsc)
 
-    from . import api
+    from . import api, output
     from .scene import Scene
-    from mpi4py import MPI
-    comm = MPI.COMM_WORLD
+    output.check_writable(_outputs(args), comm)
     if args.command in ("plot", "export"):
         return _post(args, api, comm)
     if args.command == "sweep":
@@ -156,59 +403,86 @@ def run(argv):
         if args.parameter == "w":
             if vhat is None:
                 raise InputError("branch --parameter w needs --reduced-volume")
+            if w != 0.0:
+                raise InputError("branch --parameter w takes --from, not --w")
             w = args.start_value
         else:
             if vhat is not None:
                 raise InputError("branch --parameter reduced-volume takes --from, not --reduced-volume")
             vhat = args.start_value
-    scene = Scene(reduced_volume=vhat, w=w, rho=args.rho, c_kappa=args.c_kappa,
-                  area=args.area, cells=args.cells, degree=args.degree, grading=args.grading,
-                  p_ext=args.p_ext,
-                  angular_momentum=args.angular_momentum)
-    guess = api.load_start(args.start) if args.start else args.guess
-    if args.guess_harmonics and not args.start:
-        from . import guesses
-        try:
-            amps = {int(k): float(v) for k, v in
-                    (item.split(":") for item in args.guess_harmonics.split(","))}
-        except ValueError:
-            raise InputError(f"--guess-harmonics wants L:A,... got {args.guess_harmonics!r}")
-        if any(l < 1 for l in amps) or not all(math.isfinite(a) for a in amps.values()):
-            raise InputError("--guess-harmonics: degrees L >= 1 and finite amplitudes")
-        guess = guesses.sphere_harmonics(amps, scene.area)
+    try:
+        scene = Scene(reduced_volume=vhat, w=w, rho=args.rho, c_kappa=args.c_kappa,
+                      area=args.area, cells=args.cells, degree=args.degree, grading=args.grading,
+                      p_ext=args.p_ext, angular_momentum=args.angular_momentum)
+    except InputError as e:
+        raise InputError(f"--from: {e}" if args.command == "branch" and
+                         str(e).startswith(args.parameter) else str(e)) from None
     if args.command == "discover":
         return _discover(args, scene, comm, quiet)
+    guess = api.load_start(args.start) if args.start else args.guess
+    if args.guess_harmonics:
+        if args.start:
+            raise InputError("--guess-harmonics and --start are two starts: give one")
+        guess = _harmonics(args.guess_harmonics, scene.area)
+    if args.start and abs(guess.area / scene.area - 1) > 1e-12 and comm.rank == 0 and not quiet:
+        print(f"fenics-membrane: note: --start {args.start} has area {guess.area:.6g}: "
+              f"rescaled to {scene.area:.6g} (the scaling remark, README)", file=sys.stderr)
     if args.command == "solve":
         res = api.solve(scene, guess, args.guess_amplitude, comm, check=args.check)
         if not quiet:
             print(res.summary())
         _notes([res], comm)
-        if args.json:
-            api.save_json(res, args.json, comm)
+        _save(api.save_json, res, args.json, res.converged, comm)
         return 0 if res.converged else 1
+    return _branch(args, api, scene, guess, comm, quiet)
 
-    for name in ("stop_value", "step"):
-        if not math.isfinite(getattr(args, name)):
-            raise InputError(f"--{name.split('_')[0]} must be a finite number")
+
+def _branch(args, api, scene, guess, comm, quiet):
+    name = "w" if args.parameter == "w" else "reduced_volume"
     if not args.step > 0:
         raise InputError(f"--step must be positive, got {args.step!r}")
-    name = "w" if args.parameter == "w" else "reduced_volume"
-    scene.with_(**{name: args.stop_value})  # validates the target
+    try:
+        scene.with_(**{name: args.stop_value})
+    except InputError as e:
+        raise InputError(f"--to: {e}") from None
+    span = abs(args.stop_value - args.start_value)
+    max_points = args.max_points
+    if args.method == "arclength":
+        if scene.p_ext is not None or scene.angular_momentum is not None:
+            raise InputError("--method arclength works at given Vhat and w")
+        if not args.step < span:
+            raise InputError(f"--step {args.step!r} must be below |--to - --from| = {span:.6g} "
+                             f"(arclength takes its first step by natural continuation)")
+        if args.step < 1e-9 * max(1.0, abs(args.start_value)):
+            raise InputError(f"--step {args.step!r} is too small to move the parameter")
+        max_points = max_points or 400
+    else:
+        max_points = max_points or api.MAX_POINTS
+        if not span / args.step < max_points:
+            raise InputError(f"--step {args.step!r} from --from {args.start_value!r} to --to "
+                             f"{args.stop_value!r} makes more than {max_points} points "
+                             f"(--max-points)")
 
     def progress(i, n, res):
         if not quiet and sys.stderr.isatty():
             print(f"\r point {i + 1}/{n}  {args.parameter}={getattr(res, name):.6g}  "
                   f"its={res.newton_iterations}", end="", file=sys.stderr, flush=True)
 
-    if args.method == "arclength":
-        if scene.p_ext is not None or scene.angular_momentum is not None:
-            raise InputError("--method arclength works at given Vhat and w")
-        br = api.arclength(scene, args.parameter, args.start_value, args.stop_value, args.step,
-                           guess, args.guess_amplitude, comm, max_points=args.max_points,
-                           progress=progress)
-    else:
-        br = api.branch(scene, args.parameter, args.start_value, args.stop_value, args.step,
-                        guess, args.guess_amplitude, comm, progress=progress)
+    try:
+        if args.method == "arclength":
+            br = api.arclength(scene, args.parameter, args.start_value, args.stop_value,
+                               args.step, guess, args.guess_amplitude, comm,
+                               max_points=max_points, progress=progress)
+        else:
+            br = api.branch(scene, args.parameter, args.start_value, args.stop_value, args.step,
+                            guess, args.guess_amplitude, comm, progress=progress,
+                            max_points=max_points)
+    except api.Interrupted as e:
+        _write_branch(args, api, e.partial, comm)
+        saved = " and ".join(p for p in (args.json, args.csv) if p)
+        _say(comm, f"interrupted: {len(e.partial.points)} converged points"
+                   + (f" saved ({saved}, or beside)" if saved else " (nothing saved: no --json)"))
+        return 130
     if not quiet:
         if sys.stderr.isatty():
             print(file=sys.stderr)
@@ -219,11 +493,13 @@ def run(argv):
         print(f"branch {'completed' if br.completed else 'NOT completed'}: "
               f"{len(br.points)} points")
     _notes(br.points, comm)
-    if args.json:
-        api.save_json(br, args.json, comm)
-    if args.csv:
-        api.save_csv(br, args.csv, comm)
+    _write_branch(args, api, br, comm)
     return 0 if br.completed else 1
+
+
+def _write_branch(args, api, br, comm):
+    _save(api.save_json, br, args.json, br.completed, comm)
+    _save(api.save_csv, br, args.csv, br.completed, comm)
 
 
 def _floats(text, name):
@@ -233,65 +509,85 @@ def _floats(text, name):
         raise InputError(f"{name} wants comma-separated numbers, got {text!r}")
     if not vals or not all(math.isfinite(v) for v in vals):
         raise InputError(f"{name} wants finite numbers, got {text!r}")
+    if len(vals) > 10000:
+        raise InputError(f"{name}: at most 10000 values")
     return vals
 
 
 def _sweep(args, api, comm):
-    import json
     from .scene import Scene
-    from . import sweep
+    from . import output, sweep
     ws = _floats(args.w_values, "--w-values")
     vs = _floats(args.reduced_volumes, "--reduced-volumes")
     scene = Scene(reduced_volume=max(vs), rho=args.rho, c_kappa=args.c_kappa, area=args.area,
                   cells=args.cells, degree=args.degree, grading=args.grading)
     for v in vs:
-        scene.with_(reduced_volume=v)  # validates
-    res = sweep.sweep(scene, ws, vs, args.guess, comm=comm)
+        try:
+            scene.with_(reduced_volume=v)
+        except InputError as e:
+            raise InputError(f"--reduced-volumes: {e}") from None
+    for w in ws:
+        try:
+            scene.with_(w=w)
+        except InputError as e:
+            raise InputError(f"--w-values: {e}") from None
+    res = sweep.sweep(scene, ws, vs, args.guess, comm=comm, amplitude=args.guess_amplitude)
     points = [p for row in res["points"] for p in row if p is not None]
     if comm.rank == 0 and not args.quiet:
         for w, row in zip(res["w"], res["points"]):
             print(f"w = {w:g}: " + "  ".join(
                 f"{v:g}: {'-' if p is None else f'p0={p.p0:.8g}'}" for v, p in zip(vs, row)))
         print(f"{len(points)} of {len(ws) * len(vs)} grid points on {comm.size} rank(s)")
-    if args.json and comm.rank == 0:
-        with open(args.json, "w") as fh:
-            json.dump(sweep.as_dict(res), fh)
-    if args.csv:
-        api.save_csv(points, args.csv, comm)
-    comm.Barrier()
-    return 0 if len(points) == len(ws) * len(vs) else 1
+    ok = len(points) == len(ws) * len(vs)
+    _save(lambda r, path, c: output.write_json(path, sweep.as_dict(r), c), res, args.json, ok,
+          comm)
+    _save(api.save_csv, points, args.csv, ok, comm)
+    return 0 if ok else 1
 
 
 def _discover(args, scene, comm, quiet):
-    import json
-    from . import deflation
-    if args.max_solutions < 1 or args.per_start < 1:
-        raise InputError("--max-solutions and --per-start must be at least 1")
-    if scene.p_ext is not None or scene.angular_momentum is not None:
-        raise InputError("discover works at given Vhat and w (no --p-ext, --angular-momentum)")
+    from . import api, deflation, output
 
     def progress(i, name, res):
         if not quiet and sys.stderr.isatty():
             print(f"\r found {i} (from {name})", end="", file=sys.stderr, flush=True)
 
-    found = deflation.discover(scene, max_solutions=args.max_solutions,
-                               per_start=args.per_start, comm=comm, progress=progress)
+    if scene.reduced_volume == 1:  # only the sphere (see api._sphere)
+        found = [api.solve(scene, comm=comm)]
+        found = [r for r in found if r.converged]
+    else:
+        try:
+            found = deflation.discover(scene, max_solutions=args.max_solutions,
+                                       per_start=args.per_start, comm=comm, progress=progress)
+        except deflation.Interrupted as e:
+            _save(lambda f, path, c: output.write_json(
+                path, {"solutions": [r.as_dict() for r in f]}, c), e.found, args.json, False, comm)
+            _say(comm, f"interrupted: {len(e.found)} solutions found"
+                       + (" (saved)" if args.json else ""))
+            return 130
+    embedded = [r for r in found if not (r.self_intersecting or r.crosses_axis)]
+    other = len(found) - len(embedded)
     if not quiet:
         if sys.stderr.isatty():
             print(file=sys.stderr)
         for res in found:
-            print(res.summary())
-        print(f"{len(found)} distinct solutions")
-    if args.json and comm.rank == 0:
-        with open(args.json, "w") as fh:
-            json.dump({"solutions": [r.as_dict() for r in found]}, fh)
-    comm.Barrier()
-    return 0 if found else 1
+            kind = "" if res in embedded else \
+                "  [not a membrane: " + ("crosses the axis" if res.crosses_axis else
+                                         "intersects itself") + "]"
+            print(res.summary() + kind)
+        print(f"{len(embedded)} distinct embedded solutions"
+              + (f"; {other} more that cross the axis or intersect themselves (solutions of "
+                 f"the equations, not membranes)" if other else ""))
+    _notes(found, comm)
+    _save(lambda f, path, c: output.write_json(
+        path, {"solutions": [r.as_dict() for r in f], "embedded": len(embedded)}, c),
+        found, args.json, bool(embedded), comm)
+    return 0 if embedded else 1
 
 
 def _post(args, api, comm):
     """plot and export: figures and files from a saved solve or branch."""
-    import os
+    from .output import on_root
     obj = api.load(args.file)
     stem = args.out or os.path.splitext(args.file)[0]
     points = obj.points if isinstance(obj, api.Branch) else [obj]
@@ -305,33 +601,41 @@ def _post(args, api, comm):
             if not -len(points) <= args.point < len(points):
                 raise InputError(f"--point {args.point}: the branch has {len(points)} points")
             one = points[args.point] if args.point != -1 else converged[-1]
-            api.save_csv(obj, f"{stem}.csv", comm)
-            written.append(f"{stem}.csv")
         else:
             one = obj
-        if args.n_theta < 3:
-            raise InputError("--n-theta must be at least 3")
+        if not one.converged:
+            _say(comm, f"warning: the exported point did not converge ({one.reason}): its "
+                       f"files show no solution")
+        if isinstance(obj, api.Branch):
+            api.save_csv(obj, f"{stem}.csv", comm)
+            written.append(f"{stem}.csv")
         written += paraview.write_surface(one, f"{stem}_surface", args.n_theta, comm)
         written += paraview.write_profile(one, f"{stem}_profile", comm)
-    elif comm.rank == 0:
-        from . import plotting
-        plt = plotting._pyplot()
-        pick = converged if len(converged) <= 8 else \
-            [converged[i] for i in np.linspace(0, len(converged) - 1, 8).round().astype(int)]
-        x = {"reduced-volume": "reduced_volume", "w": "w", None: None}[args.x] or \
-            (obj.parameter if isinstance(obj, api.Branch) else "reduced_volume")
-        label = x if isinstance(obj, api.Branch) else "reduced_volume"
-        ax = plotting.plot_profiles(pick, label=label)
-        ax.set_title(_title(converged[-1], x))
-        written += plotting.save(ax.figure, f"{stem}_profiles")
-        ax = plotting.plot_surface(converged[-1])
-        ax.set_title(_title(converged[-1], None))
-        written += plotting.save(ax.figure, f"{stem}_surface")
-        if isinstance(obj, api.Branch):
-            axes = plotting.plot_branch(converged, x=x)
-            axes[0].figure.suptitle(_title(converged[-1], x))
-            written += plotting.save(axes[0].figure, f"{stem}_branch")
-        plt.close("all")
+    else:
+        def figures():
+            from . import plotting
+            out = []
+            plt = plotting._pyplot()
+            pick = converged if len(converged) <= 8 else \
+                [converged[i] for i in np.linspace(0, len(converged) - 1, 8).round().astype(int)]
+            x = {"reduced-volume": "reduced_volume", "w": "w", None: None}[args.x] or \
+                (obj.parameter if isinstance(obj, api.Branch) else "reduced_volume")
+            label = x if isinstance(obj, api.Branch) else "reduced_volume"
+            try:
+                ax = plotting.plot_profiles(pick, label=label)
+                ax.set_title(_title(converged[-1], x))
+                out += plotting.save(ax.figure, f"{stem}_profiles")
+                ax = plotting.plot_surface(converged[-1])
+                ax.set_title(_title(converged[-1], None))
+                out += plotting.save(ax.figure, f"{stem}_surface")
+                if isinstance(obj, api.Branch):
+                    axes = plotting.plot_branch(converged, x=x)
+                    axes[0].figure.suptitle(_title(converged[-1], x))
+                    out += plotting.save(axes[0].figure, f"{stem}_branch")
+            finally:
+                plt.close("all")
+            return out
+        written = on_root(figures, comm, f"{stem}_*.png")
     if comm.rank == 0 and not args.quiet:
         for name in written:
             print(f"wrote {name}")
@@ -344,15 +648,26 @@ def _title(res, varying):
 
 
 def main(argv=None):
+    """Run the CLI; errors are one line on stderr, printed once (by rank 0)."""
+    from mpi4py import MPI
+    comm = MPI.COMM_WORLD
     argv = sys.argv[1:] if argv is None else argv
     try:
         return run(argv)
-    except InputError as e:
-        print(f"fenics-membrane: error: {e}", file=sys.stderr)
+    except InputError as e:  # raised on every rank alike (validation, output.on_root)
+        _say(comm, f"error: {e}")
         return 2
+    except KeyboardInterrupt:
+        _say(comm, "interrupted")
+        return 130
     except Exception as e:  # a failure of ours: one line, unless debugging
         if os.environ.get("FENICS_MEMBRANE_DEBUG"):
             raise
-        print(f"fenics-membrane: internal error: {type(e).__name__}: {e} "
-              "(set FENICS_MEMBRANE_DEBUG=1 for a traceback)", file=sys.stderr)
+        where = f" on rank {comm.rank}" if comm.size > 1 else ""
+        if comm.rank == 0 or comm.size > 1:
+            print(f"fenics-membrane: internal error{where}: {type(e).__name__}: {e} "
+                  "(set FENICS_MEMBRANE_DEBUG=1 for a traceback)", file=sys.stderr)
+        if comm.size > 1:  # the other ranks may wait in a collective: end them
+            sys.stderr.flush()
+            comm.Abort(1)
         return 1

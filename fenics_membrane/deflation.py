@@ -124,11 +124,27 @@ def discover(scene: Scene, starts=None, max_solutions=12, per_start=4, comm=MPI.
 
     From each start Newton is run again after every new solution (deflating all found
     so far) until it fails or per_start solutions came from it. Returns the Results,
-    each with a note naming its start.
+    each with a note naming its start (embedded or not: see self_intersecting and
+    crosses_axis). Ctrl-C raises Interrupted, holding the solutions found so far.
     """
+    found = []
+    try:
+        return _discover(scene, starts, max_solutions, per_start, comm, progress, found)
+    except KeyboardInterrupt:
+        raise Interrupted(found) from None
+
+
+class Interrupted(KeyboardInterrupt):
+    """Ctrl-C in discover: .found holds the solutions found so far."""
+
+    def __init__(self, found):
+        super().__init__()
+        self.found = found
+
+
+def _discover(scene, starts, max_solutions, per_start, comm, progress, found):
     solver = ShapeSolver(scene, comm)
     engine = Deflation(solver)
-    found = []
     for name, g in starts or default_guesses(scene):
         for _ in range(per_start):
             if len(found) >= max_solutions:

@@ -15,6 +15,7 @@ from dolfinx import fem, io, mesh
 from mpi4py import MPI
 
 from . import compat
+from .output import on_root, staged
 
 
 def _curvatures(prof):
@@ -78,37 +79,39 @@ def _functions(msh, x, fields, comm):
 
 
 def _write(msh, functions, path, comm):
-    with io.XDMFFile(comm, f"{path}.xdmf", "w") as xdmf:
-        xdmf.write_mesh(msh)
-        for f in functions:
-            xdmf.write_function(f)
-    written = [f"{path}.xdmf"]
-    if compat.has_vtx():
-        with io.VTXWriter(comm, f"{path}.bp", functions) as vtx:
-            vtx.write(0.0)
-        written.append(f"{path}.bp")
-    return written
+    """path.xdmf with its path.h5 (and path.bp), written beside and renamed into place."""
+    written = [f"{path}.h5", f"{path}.xdmf"] + ([f"{path}.bp"] if compat.has_vtx() else [])
+
+    def produce(names):
+        stem = names[1][: -len(".xdmf")]
+        with io.XDMFFile(comm, f"{stem}.xdmf", "w") as xdmf:
+            xdmf.write_mesh(msh)
+            for f in functions:
+                xdmf.write_function(f)
+        if compat.has_vtx():
+            with io.VTXWriter(comm, f"{stem}.bp", functions) as vtx:
+                vtx.write(0.0)
+    staged(written, produce)
+    return written[1:]
 
 
 def write_surface(result, path, n_theta=64, comm=MPI.COMM_WORLD):
     """Write the surface of revolution to path.xdmf (and path.bp); returns the file names."""
-    written = []
-    if comm.rank == 0:
+    def write():
         x, cells, fields = surface_mesh(result, n_theta)
         msh = mesh.create_mesh(MPI.COMM_SELF, cells, x, compat.coordinate_domain("triangle", 3))
-        written = _write(msh, _functions(msh, x, fields, MPI.COMM_SELF), path, MPI.COMM_SELF)
-    return comm.bcast(written, root=0)
+        return _write(msh, _functions(msh, x, fields, MPI.COMM_SELF), path, MPI.COMM_SELF)
+    return on_root(write, comm, f"{path}.xdmf")
 
 
 def write_profile(result, path, comm=MPI.COMM_WORLD):
     """Write the profile curve with psi, kappa, r and s to path.xdmf (and path.bp)."""
-    written = []
-    if comm.rank == 0:
+    def write():
         prof = {k: np.asarray(v, dtype=float) for k, v in result.profile.items()}
         x = np.column_stack([prof["r"], np.zeros_like(prof["r"]), prof["z"]])
         n = len(x)
         cells = np.column_stack([np.arange(n - 1), np.arange(1, n)]).astype(np.int64)
         msh = mesh.create_mesh(MPI.COMM_SELF, cells, x, compat.coordinate_domain("interval", 3))
         fields = {k: prof[k] for k in ("psi", "kappa", "r", "s")}
-        written = _write(msh, _functions(msh, x, fields, MPI.COMM_SELF), path, MPI.COMM_SELF)
-    return comm.bcast(written, root=0)
+        return _write(msh, _functions(msh, x, fields, MPI.COMM_SELF), path, MPI.COMM_SELF)
+    return on_root(write, comm, f"{path}.xdmf")

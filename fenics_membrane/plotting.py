@@ -118,9 +118,13 @@ def plot_branch(results, x="reduced_volume", ys=("p0", "p_ext", "bending_energy"
 
 
 def save(fig, stem):
-    """Write stem.png and stem.pdf; returns the file names."""
+    """Write stem.png and stem.pdf (atomically: fenics_membrane/output.py); returns the names."""
+    from .output import staged
     fig.tight_layout()
     out = [f"{stem}.png", f"{stem}.pdf"]
-    fig.savefig(out[0], dpi=150)
-    fig.savefig(out[1])
+
+    def produce(names):
+        fig.savefig(names[0], dpi=150)
+        fig.savefig(names[1])
+    staged(out, produce)
     return out

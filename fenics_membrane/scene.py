@@ -4,6 +4,12 @@ import math
 from dataclasses import asdict, dataclass, replace
 
 FOUR_PI = 4 * math.pi
+# Bounds beyond which the numbers overflow or the problem cannot be set up: areas
+# (the 1e-16 .. 1e16 hold), the unit-scale magnitudes (w R^2, p_ext R^3, J / R^2,
+# rho w^2 R^4, c_kappa, rho), the mesh (memory: 64000 P2 cells take 1.7 GB) and degree.
+AREA_RANGE = (1e-30, 1e30)
+MAGNITUDE = 1e100
+MAX_CELLS, MAX_DEGREE, MAX_UNKNOWNS = 1_000_000, 8, 2_000_000
 
 
 class InputError(ValueError):
@@ -66,6 +72,27 @@ class Scene:
             v = getattr(self, name)
             if isinstance(v, bool) or not isinstance(v, int) or v < 1:
                 raise InputError(f"{name} must be an integer >= 1, got {v!r}")
+        if self.cells * self.degree < 2:
+            raise InputError("cells 1 with degree 1 has no interior node: take cells >= 2")
+        if self.cells > MAX_CELLS or self.degree > MAX_DEGREE \
+                or 3 * self.cells * self.degree > MAX_UNKNOWNS:
+            raise InputError(f"cells {self.cells} and degree {self.degree}: at most {MAX_CELLS} "
+                             f"cells, degree {MAX_DEGREE}, {MAX_UNKNOWNS} unknowns")
+        if not AREA_RANGE[0] <= self.area <= AREA_RANGE[1]:
+            raise InputError(f"area must lie in [{AREA_RANGE[0]:g}, {AREA_RANGE[1]:g}], "
+                             f"got {self.area!r}")
+        R = self.radius
+        unit = {"w": abs(self.w) * R**2, "rho": self.rho, "c-kappa": self.c_kappa,
+                "p-ext": abs(self.p_ext or 0.0) * R**3,
+                "angular-momentum": abs(self.angular_momentum or 0.0) / R**2}
+        for name, v in unit.items():
+            if not v <= MAGNITUDE:
+                raise InputError(f"{name} is too large for the problem at the unit scale "
+                                 f"(at most {MAGNITUDE:g} there), got "
+                                 f"{getattr(self, name.replace('-', '_'))!r}")
+        if not self.rho * unit["w"] ** 2 <= MAGNITUDE:
+            raise InputError(f"w {self.w!r} with rho {self.rho!r}: rho w^2 R^4 exceeds "
+                             f"{MAGNITUDE:g}")
 
     @property
     def radius(self):

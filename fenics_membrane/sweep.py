@@ -9,21 +9,24 @@ is how a phase diagram is drawn: run it under mpirun -n P.
 from mpi4py import MPI
 
 from . import api
-from .scene import Scene
+from .scene import InputError, Scene
 
 
 def sweep(scene: Scene, w_values, vhat_values, guess="oblate", start=0.95, comm=MPI.COMM_WORLD,
-          progress=None):
+          progress=None, amplitude=0.1):
     """Results for every (w, Vhat) on the grid; None where a branch did not reach it.
 
     Returns {"w": [...], "reduced_volume": [...], "points": [[Result or None per Vhat]
-    per w]} on every rank.
+    per w]} on every rank. The scene's own w, p_ext and angular momentum are not used
+    (a sweep is at given w and volumes): a scene with p_ext or angular_momentum is refused.
     """
+    if scene.p_ext is not None or scene.angular_momentum is not None:
+        raise InputError("sweep works at given w and volumes (no p_ext, angular_momentum)")
     w_values, vhat_values = [float(w) for w in w_values], [float(v) for v in vhat_values]
     mine = {}
     for i in range(comm.rank, len(w_values), comm.size):
         sc = scene.with_(w=w_values[i])
-        _, pts = api.points_at(sc, vhat_values, start, guess, comm=MPI.COMM_SELF)
+        _, pts = api.points_at(sc, vhat_values, start, guess, amplitude, comm=MPI.COMM_SELF)
         mine[i] = [p.as_dict() if p is not None else None for p in pts]
         if progress:
             progress(i, len(w_values), w_values[i])

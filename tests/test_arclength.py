@@ -27,11 +27,17 @@ def through_fold(stomatocyte):
     return br
 
 
+# The located fold of the stomatocyte branch (P4/48). Before issue 12 this test asserted
+# 0.6529, the largest sampled point at step 0.01, which is not the fold: natural
+# continuation converges up to 0.6608 on this branch.
+FOLD = 0.66085032
+
+
 def test_arclength_passes_the_stomatocyte_fold(through_fold):
-    """The stomatocyte branch turns at Vhat = 0.653; pseudo-arclength turns with it
+    """The stomatocyte branch turns at Vhat = 0.66085; pseudo-arclength turns with it
     (natural continuation in Vhat cannot: beyond the fold it jumps to another branch)."""
     (fold,) = through_fold.folds
-    assert abs(fold["reduced_volume"] - 0.6529) < 2e-3
+    assert fold["located"] and abs(fold["reduced_volume"] - FOLD) < 1e-5
     upper, lower = through_fold.pieces()
     assert upper.values("reduced_volume").max() == pytest.approx(fold["reduced_volume"])
     # past the fold the branch runs back to smaller Vhat with lower energy
@@ -41,6 +47,23 @@ def test_arclength_passes_the_stomatocyte_fold(through_fold):
     p = lower.points[2]
     again = solve(SCENE.with_(reduced_volume=p.reduced_volume), p)
     assert again.converged and abs(again.p0 - p.p0) < 1e-8 * max(1, abs(p.p0))
+
+
+def test_fold_located_independently_of_the_step(stomatocyte, through_fold):
+    """The fold is a turning point of Vhat along the branch, located by solves around the
+    sampled extreme (api.locate_fold), not a sampled point: steps 0.01 and 0.005 give the
+    same fold to 1e-5, above every sampled Vhat; natural continuation converges just below
+    it on the same branch."""
+    fine = arclength(SCENE, "reduced_volume", 0.59, 0.8, 0.005, guess=stomatocyte,
+                     bounds=(0.585, 0.8), max_points=80)
+    (a,), (b,) = through_fold.folds, fine.folds
+    assert a["located"] and b["located"]
+    assert abs(a["reduced_volume"] - b["reduced_volume"]) < 1e-5
+    sampled = [p.reduced_volume for i, p in enumerate(fine.points) if i != b["index"]]
+    assert b["reduced_volume"] > max(sampled)
+    f = fine.points[b["index"]]
+    below = solve(SCENE.with_(reduced_volume=f.reduced_volume - 1e-4), f)
+    assert below.converged and abs(below.bending_energy - f.bending_energy) < 1e-2
 
 
 def test_oblate_stomatocyte_energy_crossing(through_fold):

@@ -355,13 +355,14 @@ def _outputs(args):
 def _save(write, obj, path, ok, comm):
     """write(obj, path, comm), or beside path when obj failed and path already exists."""
     if not path:
-        return
+        return None
     if not ok and comm.bcast(os.path.exists(path) if comm.rank == 0 else None, root=0):
         other = _beside(path)
         _say(comm, f"note: {path} exists and this result did not converge (or the branch "
                    f"is not complete): written to {other} instead")
         path = other
     write(obj, path, comm)
+    return path
 
 
 def _beside(path):
@@ -370,16 +371,27 @@ def _beside(path):
 
 
 def run(argv):
+    """Parse, validate and run one command; the PETSc options it inserted are removed
+    again at the end (so that run can be called repeatedly in one process)."""
     ours, petsc = _split_petsc(argv)
     args = parser().parse_args(ours)
     from mpi4py import MPI
     comm = MPI.COMM_WORLD
     _validate(args, comm)
     from petsc4py import PETSc
-    if petsc:
-        PETSc.Options().insertString(" ".join(petsc))
-        _check_petsc(petsc)
+    opts = PETSc.Options()
+    before = set(opts.getAll())
+    try:
+        if petsc:
+            opts.insertString(" ".join(petsc))
+            _check_petsc(petsc)
+        return _run(args, comm)
+    finally:
+        for key in set(opts.getAll()) - before:
+            opts.delValue(key)
 
+
+def _run(args, comm):
     from . import api, output
     from .scene import Scene
     output.check_writable(_outputs(args), comm)
@@ -478,10 +490,9 @@ def _branch(args, api, scene, guess, comm, quiet):
                             guess, args.guess_amplitude, comm, progress=progress,
                             max_points=max_points)
     except api.Interrupted as e:
-        _write_branch(args, api, e.partial, comm)
-        saved = " and ".join(p for p in (args.json, args.csv) if p)
+        saved = " and ".join(p for p in _write_branch(args, api, e.partial, comm) if p)
         _say(comm, f"interrupted: {len(e.partial.points)} converged points"
-                   + (f" saved ({saved}, or beside)" if saved else " (nothing saved: no --json)"))
+                   + (f" saved to {saved}" if saved else " (nothing saved: no --json, --csv)"))
         return 130
     if not quiet:
         if sys.stderr.isatty():
@@ -498,8 +509,8 @@ def _branch(args, api, scene, guess, comm, quiet):
 
 
 def _write_branch(args, api, br, comm):
-    _save(api.save_json, br, args.json, br.completed, comm)
-    _save(api.save_csv, br, args.csv, br.completed, comm)
+    return (_save(api.save_json, br, args.json, br.completed, comm),
+            _save(api.save_csv, br, args.csv, br.completed, comm))
 
 
 def _floats(text, name):
@@ -560,10 +571,10 @@ def _discover(args, scene, comm, quiet):
             found = deflation.discover(scene, max_solutions=args.max_solutions,
                                        per_start=args.per_start, comm=comm, progress=progress)
         except deflation.Interrupted as e:
-            _save(lambda f, path, c: output.write_json(
+            saved = _save(lambda f, path, c: output.write_json(
                 path, {"solutions": [r.as_dict() for r in f]}, c), e.found, args.json, False, comm)
             _say(comm, f"interrupted: {len(e.found)} solutions found"
-                       + (" (saved)" if args.json else ""))
+                       + (f", saved to {saved}" if saved else ""))
             return 130
     embedded = [r for r in found if not (r.self_intersecting or r.crosses_axis)]
     other = len(found) - len(embedded)

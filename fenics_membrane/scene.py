@@ -82,15 +82,16 @@ class Scene:
             raise InputError(f"area must lie in [{AREA_RANGE[0]:g}, {AREA_RANGE[1]:g}], "
                              f"got {self.area!r}")
         R = self.radius
-        unit = {"w": abs(self.w) * R**2, "rho": self.rho, "c-kappa": self.c_kappa,
-                "p-ext": abs(self.p_ext or 0.0) * R**3,
-                "angular-momentum": abs(self.angular_momentum or 0.0) / R**2}
+        K = self.c_kappa if self.c_kappa > 0 else 1.0  # the solver divides by it
+        unit = {"w": abs(self.w) * R**2, "rho": self.rho / K, "c-kappa": self.c_kappa,
+                "p-ext": abs(self.p_ext or 0.0) * R**3 / K,
+                "angular-momentum": abs(self.angular_momentum or 0.0) / R**2 / K}
         for name, v in unit.items():
             if not v <= MAGNITUDE:
                 raise InputError(f"{name} is too large for the problem at the unit scale "
-                                 f"(at most {MAGNITUDE:g} there), got "
+                                 f"(at most {MAGNITUDE:g} there, divided by c-kappa), got "
                                  f"{getattr(self, name.replace('-', '_'))!r}")
-        if not self.rho * unit["w"] ** 2 <= MAGNITUDE:
+        if not unit["rho"] * unit["w"] ** 2 <= MAGNITUDE:
             raise InputError(f"w {self.w!r} with rho {self.rho!r}: rho w^2 R^4 exceeds "
                              f"{MAGNITUDE:g}")
 

@@ -125,15 +125,18 @@ class ShapeSolver:
         self._profile_solver = None
 
     def _scale(self, scene):
-        """Record the scene and its unit-scale twin (area 4 pi, w -> R^2 w)."""
+        """Record the scene and its unit-scale twin (area 4 pi, w -> R^2 w; the shape
+        equation divided by c_kappa > 0, so that c_kappa = 1 and p0, p_ext, rho, J are
+        divided by it: the answer is c_kappa times that of c_kappa = 1)."""
         self.scene = scene
         self.R = scene.radius
         R = self.R
+        K = self.K = scene.c_kappa if scene.c_kappa > 0 else 1.0
         self.unit = scene.with_(
-            area=4 * math.pi, w=scene.w * R**2,
-            p_ext=None if scene.p_ext is None else scene.p_ext * R**3,
+            area=4 * math.pi, w=scene.w * R**2, c_kappa=scene.c_kappa / K, rho=scene.rho / K,
+            p_ext=None if scene.p_ext is None else scene.p_ext * R**3 / K,
             angular_momentum=None if scene.angular_momentum is None
-            else scene.angular_momentum / R**2)
+            else scene.angular_momentum / R**2 / K)
 
     # -- forms ------------------------------------------------------------------------
 
@@ -281,8 +284,8 @@ class ShapeSolver:
     def reals(self):
         """L, p0, p_ext, w in the scene's units."""
         L, p0, p_ext, w, _ = (float(k.value) for k in self._real_consts)
-        return {"L": L * self.R, "p0": p0 / self.R**2, "p_ext": p_ext / self.R**3,
-                "w": w / self.R**2}
+        return {"L": L * self.R, "p0": p0 * self.K / self.R**2,
+                "p_ext": p_ext * self.K / self.R**3, "w": w / self.R**2}
 
     def set_parameters(self, scene: Scene):
         """Change parameter values; the structure (terms, mesh, degree) must match."""
@@ -331,8 +334,8 @@ class ShapeSolver:
         free_w = self.scene.angular_momentum is not None and "w" in guess
         self._real_consts[3].value = (guess["w"] if free_w else self.scene.w) * self.R**2
         if "p0" in guess and "p_ext" in guess:
-            self._real_consts[1].value = guess["p0"] * self.R**2
-            self._real_consts[2].value = guess["p_ext"] * self.R**3
+            self._real_consts[1].value = guess["p0"] * self.R**2 / self.K
+            self._real_consts[2].value = guess["p_ext"] * self.R**3 / self.K
         else:
             self._fit_multipliers()
         self._get_into(self.X)
@@ -553,11 +556,11 @@ class ShapeSolver:
 
     def bending_energy(self):
         """H = c_kappa/2 int kappa^2 dA, which does not depend on the scale."""
-        return self._scalar(self.energy_form)
+        return self.K * self._scalar(self.energy_form)
 
     def moment_of_inertia(self):
         """I = rho int r^2 dA in the scene's units."""
-        return self.R**4 * self._scalar(self.inertia_form)
+        return self.K * self.R**4 * self._scalar(self.inertia_form)
 
     def area_volume(self):
         """The area and volume of the current shape, in the scene's units."""

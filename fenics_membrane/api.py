@@ -644,8 +644,8 @@ def points_at(scene: Scene, targets, start=0.95, guess="oblate", amplitude=0.1,
                     values=values)
         completed &= br.completed
         for p in br.points:
-            if p.converged:
-                found[round(p.reduced_volume, 9)] = p
+            if p.converged:  # (the sphere's measured Vhat is 1 to the mesh's accuracy)
+                found[1.0 if p.reason == "SPHERE_AT_VHAT_1" else round(p.reduced_volume, 9)] = p
     return completed, [found.get(round(v, 9)) for v in targets]
 
 

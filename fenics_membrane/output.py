@@ -133,21 +133,21 @@ def finite_or_none(obj):
 
 
 def write_text(path, text, comm=MPI.COMM_WORLD):
-    """Write text to path atomically on rank 0; errors on every rank."""
+    """Write text (a str, or a function giving it, called on rank 0 only) to path
+    atomically on rank 0; errors on every rank."""
     def write():
+        body = text() if callable(text) else text
+
         def produce(names):
             with open(names[0], "w") as f:
-                f.write(text)
+                f.write(body)
         staged([path], produce)
     on_root(write, comm, path)
 
 
 def write_json(path, data, comm=MPI.COMM_WORLD):
     """data as strict JSON (non-finite numbers become null), written atomically."""
-    text = None
-    if comm.rank == 0:
-        text = json.dumps(finite_or_none(data), allow_nan=False)
-    write_text(path, text, comm)
+    write_text(path, lambda: json.dumps(finite_or_none(data), allow_nan=False), comm)
 
 
 def beside(path, tag="not-converged"):

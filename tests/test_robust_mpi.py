@@ -1,0 +1,94 @@
+"""Issue 12 on 2 ranks: an output error on rank 0 reaches every rank (nothing waits in a
+barrier), error lines are printed once, and meshes too small for the ranks are refused.
+
+    mpirun -n 2 --allow-run-as-root --oversubscribe /usr/bin/python3 -m pytest -q -m mpi tests
+
+The CLI runs in-process on both ranks (fenics_membrane.cli.main), as under mpirun.
+"""
+
+import os
+import shutil
+import tempfile
+
+import pytest
+from conftest import assert_collective
+from mpi4py import MPI
+
+from fenics_membrane import Scene, api, cli, output, solve
+
+pytestmark = pytest.mark.mpi
+comm = MPI.COMM_WORLD
+MISSING = "/nonexistent-fenics-membrane"
+
+
+@pytest.fixture(scope="module")
+def folder():
+    d = comm.bcast(tempfile.mkdtemp() if comm.rank == 0 else None, root=0)
+    res = solve(Scene(reduced_volume=0.8, cells=16), comm=comm)
+    api.save_json(res, os.path.join(d, "good.json"), comm)
+    yield d
+    comm.Barrier()
+    if comm.rank == 0:
+        shutil.rmtree(d)
+
+
+def commands(good):
+    small = ["--cells", "16", "--quiet"]
+    return {
+        "solve": ["solve", "--reduced-volume", "0.8", *small, "--json", f"{MISSING}/s.json"],
+        "branch": ["branch", "--from", "0.9", "--to", "0.85", "--step", "0.05", *small,
+                   "--json", f"{MISSING}/b.json"],
+        "sweep": ["sweep", "--w-values", "0,1", "--reduced-volumes", "0.9", *small,
+                  "--csv", f"{MISSING}/g.csv"],
+        "discover": ["discover", "--reduced-volume", "0.8", "--max-solutions", "1", *small,
+                     "--json", f"{MISSING}/d.json"],
+        "plot": ["plot", good, "--out", f"{MISSING}/p", "--quiet"],
+        "export": ["export", good, "--out", f"{MISSING}/e", "--n-theta", "8", "--quiet"],
+    }
+
+
+def _run(capsys, args):
+    code = cli.main(args)
+    err = [e for e in capsys.readouterr().err.splitlines() if ": note: " not in e]
+    lines = comm.allreduce(len(err))  # error lines on all ranks together (notes aside)
+    return comm.allgather(code), lines, err
+
+
+@pytest.mark.parametrize("when", ["before", "while writing"])
+def test_an_output_error_ends_every_rank(capsys, monkeypatch, folder, when):
+    """Each of the six commands into a missing folder: exit 2 on both ranks, one line.
+    'before': the path check ahead of the computation; 'while writing': that check
+    skipped, so the error comes from rank 0's writer and is broadcast."""
+    if when == "while writing":
+        monkeypatch.setattr(output, "check_writable", lambda *a, **k: None)
+    for name, args in commands(os.path.join(folder, "good.json")).items():
+        codes, lines, err = _run(capsys, args)
+        assert_collective(codes == [2, 2] and lines == 1, msg=f"{name}: {codes} {err}")
+        assert_collective(comm.rank != 0 or "cannot write" in err[0], msg=f"{name}: {err}")
+
+
+def test_too_few_cells_for_the_ranks_is_refused(capsys):
+    codes, lines, err = _run(capsys, ["solve", "--reduced-volume", "0.8", "--cells", "1"])
+    assert_collective(codes == [2, 2] and lines == 1, msg=str(err))
+    assert_collective(comm.rank != 0 or "--cells 1 on 2 ranks" in err[0], msg=str(err))
+
+
+def test_bad_input_is_printed_once(capsys):
+    codes, lines, err = _run(capsys, ["solve", "--reduced-volume", "0.8", "-snes_type", "x"])
+    assert_collective(codes == [2, 2] and lines == 1, msg=str(err))
+
+
+def test_the_writers_raise_on_every_rank(folder):
+    """save_json, save_csv and the ParaView writers: rank 0's OSError on every rank."""
+    res = api.load(os.path.join(folder, "good.json"))
+    from fenics_membrane import paraview
+    for write in (lambda: api.save_json(res, f"{MISSING}/x.json", comm),
+                  lambda: api.save_csv([res], f"{MISSING}/x.csv", comm),
+                  lambda: paraview.write_surface(res, f"{MISSING}/s", 8, comm),
+                  lambda: paraview.write_profile(res, f"{MISSING}/p", comm)):
+        try:
+            write()
+            raised = False
+        except output.OutputError:
+            raised = True
+        assert_collective(raised)

@@ -98,11 +98,13 @@ def _physics(p, with_volume, unused=()):
     p.add_argument("--rho", type=float, default=1.0, help="surface density (default 1)")
     p.add_argument("--c-kappa", type=float, default=1.0, help="bending rigidity (default 1)")
     p.add_argument("--area", type=float, default=FOUR_PI, help="area A (default 4 pi)")
-    p.add_argument("--guess", choices=["oblate", "prolate", "sphere-s2"], default="oblate",
+    p.add_argument("--guess", choices=["oblate", "prolate", "sphere-s2"], default=None,
                    metavar="{oblate,prolate,sphere-s2}",
-                   help="initial guess: spheroid of the requested Vhat, or sphere + amplitude S2")
-    p.add_argument("--guess-amplitude", type=float, default=0.1,
-                   help="amplitude of S2 for --guess sphere-s2 (> 0 prolate, < 0 oblate)")
+                   help="initial guess: spheroid of the requested Vhat (default oblate), or "
+                        "sphere + amplitude S2")
+    p.add_argument("--guess-amplitude", type=float, default=None,
+                   help="amplitude of S2 for --guess sphere-s2 (> 0 prolate, < 0 oblate; "
+                        "default 0.1)")
     p.add_argument("--guess-harmonics", metavar="L:A,...",
                    help="start from the sphere plus sum A P_L(cos theta), e.g. 2:-0.2,3:0.2 "
                         "(odd L break the up-down symmetry: 2:-0.2,3:0.2 gives a stomatocyte)")
@@ -314,6 +316,18 @@ def _validate(args, comm):
     if a is not None and not abs(a) <= LIMITS["amplitude"]:
         raise InputError(f"--guess-amplitude must lie in [-{LIMITS['amplitude']:g}, "
                          f"{LIMITS['amplitude']:g}], got {a!r}")
+    if args.command in ("solve", "branch", "sweep"):
+        if a is not None and args.guess != "sphere-s2":
+            raise InputError("--guess-amplitude is used only with --guess sphere-s2")
+        starts = [f for f, dest in (("--guess", "guess"), ("--start", "start"),
+                                    ("--guess-harmonics", "guess_harmonics"))
+                  if getattr(args, dest, None)]
+        if len(starts) > 1:
+            raise InputError(f"{' and '.join(starts)} are two starts: give one")
+        args.guess = args.guess or "oblate"
+        args.guess_amplitude = 0.1 if a is None else a
+    if args.command == "export" and args.point != -1 and api_kind(args.file) == "solve":
+        raise InputError(f"--point is for a branch; {args.file} holds one solve")
     if getattr(args, "cells", None) is not None and args.cells < comm.size:
         raise InputError(f"--cells {args.cells} on {comm.size} ranks: every rank needs a cell "
                          f"(take --cells >= {comm.size})")
@@ -328,6 +342,12 @@ def _validate(args, comm):
     nt = getattr(args, "n_theta", None)
     if nt is not None and not 3 <= nt <= LIMITS["n_theta"]:
         raise InputError(f"--n-theta must lie in [3, {LIMITS['n_theta']}], got {nt}")
+
+
+def api_kind(path):
+    """'branch' or 'solve' for a result file (the error of load for a bad one)."""
+    from . import api
+    return "branch" if isinstance(api.load(path), api.Branch) else "solve"
 
 
 def _harmonics(text, area):
@@ -433,8 +453,6 @@ def _run(args, comm):
         return _discover(args, scene, comm, quiet)
     guess = api.load_start(args.start) if args.start else args.guess
     if args.guess_harmonics:
-        if args.start:
-            raise InputError("--guess-harmonics and --start are two starts: give one")
         guess = _harmonics(args.guess_harmonics, scene.area)
     if args.start and abs(guess.area / scene.area - 1) > 1e-12 and comm.rank == 0 and not quiet:
         print(f"fenics-membrane: note: --start {args.start} has area {guess.area:.6g}: "

@@ -73,6 +73,10 @@ def test_snes_options_cannot_make_a_result_converged(capsys, tmp_path, opts):
     (["discover", "--reduced-volume", "0.8", "--check"], "--check"),
     (["branch", "--parameter", "w", "--reduced-volume", "0.8", "--from", "0", "--to", "1",
       "--step", "0.5", "--w", "3"], "--w"),
+    (["solve", "--reduced-volume", "0.8", "--guess-amplitude", "0.2"], "--guess-amplitude"),
+    (["solve", "--reduced-volume", "0.8", "--guess", "prolate", "--start", "x.json"], "--start"),
+    (["solve", "--reduced-volume", "0.8", "--guess", "prolate", "--guess-harmonics", "2:0.1"],
+     "--guess-harmonics"),
 ])
 def test_options_a_command_does_not_use_are_refused(capsys, args, flag):
     code, out, err = main(capsys, *args)
@@ -127,7 +131,14 @@ def test_c_kappa_is_scaled_out():
     assert abs(tiny.length - one.length) < 1e-12
 
 
-def test_vhat_1_in_branch_and_sweep(capsys):
+def test_export_point_of_a_solve_is_refused(capsys, good):
+    code, _, err = main(capsys, "export", good[1], "--point", 0)
+    one_line(code, err, "--point")
+
+
+def test_vhat_1_in_branch_sweep_and_discover(capsys):
+    code, out, _ = main(capsys, "discover", "--reduced-volume", 1, "--cells", 16)
+    assert code == 0 and "SPHERE_AT_VHAT_1" in out and "1 distinct embedded" in out
     code, out, _ = main(capsys, "branch", "--from", 1, "--to", 0.9, "--step", 0.05,
                         "--cells", 32)
     assert code == 0 and out.count("converged (") == 3 and "SPHERE_AT_VHAT_1" in out
@@ -272,7 +283,8 @@ def test_ctrl_c_saves_the_converged_points(tmp_path, method):
     (["solve", "--reduced-volume", "0.8", "--degree", "100"], "degree"),
     (["solve", "--reduced-volume", "0.8", "--guess", "sphere-s2", "--guess-amplitude", "nan"],
      "--guess-amplitude"),
-    (["solve", "--reduced-volume", "0.8", "--guess-amplitude", "1e300"], "--guess-amplitude"),
+    (["solve", "--reduced-volume", "0.8", "--guess", "sphere-s2", "--guess-amplitude", "1e300"],
+     "--guess-amplitude"),
     (["solve", "--reduced-volume", "0.8", "--guess-harmonics", "2:inf"], "--guess-harmonics"),
     (["solve", "--reduced-volume", "0.8", "--guess-harmonics", "2:1e300"], "--guess-harmonics"),
     (["solve", "--reduced-volume", "0.8", "--cells", "1", "--degree", "1"], "cells"),

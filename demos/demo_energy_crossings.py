@@ -8,7 +8,7 @@
 # both crossings: the oblate and prolate branches by natural continuation from
 # Vhat = 0.95, and the stomatocyte branch from an up-down asymmetric start (the
 # sphere plus -0.2 P2 + 0.2 P3) by pseudo-arclength continuation, which follows
-# it through its fold at Vhat = 0.653 onto its lower-energy part.
+# it through its fold at Vhat = 0.6609 onto its lower-energy part.
 
 import argparse
 import pathlib

@@ -241,15 +241,25 @@ def rescaled(res, area):
 CHECKED = ("p0", "p_ext", "length", "bending_energy")
 
 
+# The cheap error estimate (solve(estimate=True)) warns above this relative error of p0
+# (and of p_ext): P2 on 256 cells gives about 1e-8 on moderate shapes.
+ESTIMATE_TOL = 1e-6
+
+
 def solve(scene: Scene, guess="oblate", amplitude=0.1, comm=MPI.COMM_WORLD, solver=None,
-          check=False):
+          check=False, estimate=False):
     """Solve one scene from a guess ('oblate', 'prolate', 'sphere-s2', a Result or a dict).
 
     check: solve again on twice the cells, started from this solution, and report
     |value - value on 2N| for p0, p_ext, L and H as error_estimate (the error of this
     result when the mesh is in the asymptotic range: the rates are h^(2k)).
+    estimate (without check): the cheap estimate, a solve on half the cells from this
+    solution, (value - value on N/2) / (2^(2k) - 1) (Richardson for the h^(2k) rates), with
+    a note when it exceeds ESTIMATE_TOL relative; it costs about half a solve.
     """
     res = _solve(scene, guess, amplitude, comm, solver)
+    if estimate and not check and res.converged and res.reason != "SPHERE_AT_VHAT_1":
+        _estimate(scene, res, amplitude, comm)
     if check and res.converged:
         fine = _solve(scene.with_(cells=2 * scene.cells), res, amplitude, comm, None)
         if fine.converged:
@@ -258,6 +268,34 @@ def solve(scene: Scene, guess="oblate", amplitude=0.1, comm=MPI.COMM_WORLD, solv
             res.notes.append(f"error check: the solve on {2 * scene.cells} cells did not "
                              f"converge ({fine.reason})")
     return res
+
+
+def _estimate(scene, res, amplitude, comm):
+    """res.error_estimate from a solve on half the cells (see solve)."""
+    half = scene.cells // 2
+    if half * scene.degree < 4 or half < comm.size:  # too few cells to halve: one degree up
+        from .scene import MAX_DEGREE
+        if scene.degree >= MAX_DEGREE:
+            res.notes.append(f"no error estimate: {scene.cells} cells at the highest degree")
+            return
+        other, factor, what = scene.with_(degree=scene.degree + 1), 1.0, \
+            f"degree {scene.degree + 1}"
+    else:
+        other, factor, what = scene.with_(cells=half), 2.0 ** (2 * scene.degree) - 1, \
+            f"{half} cells"
+    coarse = _solve(other, res, amplitude, comm, None)
+    if not coarse.converged:
+        res.notes.append(f"no error estimate: the solve on {what} did not converge "
+                         f"({coarse.reason}): the mesh is too coarse for this shape")
+        return
+    res.error_estimate = {k: abs(getattr(res, k) - getattr(coarse, k)) / factor for k in CHECKED}
+    size = max(abs(res.p0), abs(res.p_ext) * scene.radius, scene.c_kappa / scene.radius**2,
+               1e-300)
+    worst = max(res.error_estimate["p0"], res.error_estimate["p_ext"] * scene.radius) / size
+    if not worst <= ESTIMATE_TOL:
+        res.notes.append(f"the estimated error of p0, p_ext is {worst:.1e} relative (from "
+                         f"{what}), above {ESTIMATE_TOL:g}: take more --cells or a "
+                         f"higher --degree (--check for the full estimate)")
 
 
 def _solve(scene, guess, amplitude, comm, solver):
@@ -481,7 +519,11 @@ def _arclength(scene, name, start, stop, ds, guess, amplitude, comm, max_points,
     points.append(res)
     X0 = solver.state(lam=unit(start))
     h = sign * ds
-    second = first.with_(**{name: start + h})
+    try:
+        second = first.with_(**{name: start + h})
+    except InputError as e:
+        raise InputError(f"ds {ds!r}: the first step, to {name} = {start + h:.6g}, leaves the "
+                         f"admissible range ({e})") from None
     solver.set_parameters(second)
     res = result_of(solver, *solver.solve())
     if not res.converged:

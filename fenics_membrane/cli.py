@@ -118,7 +118,9 @@ def _physics(p, with_volume, unused=()):
     p.add_argument("--json", metavar="FILE", help="write the result as JSON (atomically)")
     if with_volume:
         p.add_argument("--check", action="store_true",
-                       help="estimate the discretisation error by solving again on 2x cells")
+                       help="estimate the discretisation error by solving again on 2x cells "
+                            "(without it, solve estimates it on half the cells and warns "
+                            "above 1e-6 relative)")
     p.add_argument("--quiet", action="store_true", help="print nothing but errors")
 
 
@@ -458,7 +460,8 @@ def _run(args, comm):
         print(f"fenics-membrane: note: --start {args.start} has area {guess.area:.6g}: "
               f"rescaled to {scene.area:.6g} (the scaling remark, README)", file=sys.stderr)
     if args.command == "solve":
-        res = api.solve(scene, guess, args.guess_amplitude, comm, check=args.check)
+        res = api.solve(scene, guess, args.guess_amplitude, comm, check=args.check,
+                        estimate=True)
         if not quiet:
             print(res.summary())
         _notes([res], comm)

@@ -335,3 +335,19 @@ def test_help_names_every_command_exit_status_and_petsc(capsys):
         cli.main(["sweep", "--help"])
     text = capsys.readouterr().out
     assert "--p-ext" not in text and "--start" not in text and "--angular-momentum" not in text
+
+
+def test_the_cheap_error_estimate_and_its_warning(capsys):
+    """solve on the CLI estimates the error on half the cells (Richardson, h^(2k)): P2/16
+    at Vhat = 0.75 is 4.7e-4 off in p0, the estimate within 20% of that, and it warns;
+    P1/3 (p0 = 7.27 for 5.55) warns too. The reference is P4/64."""
+    ref = solve(Scene(reduced_volume=0.75, cells=64, degree=4), comm=MPI.COMM_SELF)
+    for cells, degree in ((16, 2), (3, 1)):
+        code, out, err = main(capsys, "solve", "--reduced-volume", 0.75, "--cells", cells,
+                              "--degree", degree)
+        p0 = float(out.split("p0=")[1].split()[0])
+        est = float(out.split("err(p0)~")[1].split()[0])
+        assert code == 0 and any("estimated error" in e for e in err), err
+        assert 0.5 < est / abs(p0 - ref.p0) < 20
+    res = solve(Scene(reduced_volume=0.75, cells=16), comm=MPI.COMM_SELF, estimate=True)
+    assert abs(res.error_estimate["p0"] / abs(res.p0 - ref.p0) - 1) < 0.2

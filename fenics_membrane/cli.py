@@ -370,7 +370,8 @@ def _outputs(args):
     """The files a command will write, checked before any work."""
     if args.command in ("plot", "export"):
         stem = args.out or os.path.splitext(args.file)[0]
-        return [f"{stem}_surface.xdmf"] if args.command == "export" else [f"{stem}_surface.png"]
+        return [f"{stem}_surface.xdmf", f"{stem}.csv"] if args.command == "export" else \
+            [f"{stem}_surface.png"]
     return [getattr(args, "json", None), getattr(args, "csv", None)]
 
 

@@ -129,9 +129,53 @@ def discover(scene: Scene, starts=None, max_solutions=12, per_start=4, comm=MPI.
     """
     found = []
     try:
-        return _discover(scene, starts, max_solutions, per_start, comm, progress, found)
+        if comm.size == 1:
+            return _discover(scene, starts, max_solutions, per_start, comm, progress, found)
+        return _spread(scene, starts, max_solutions, per_start, comm, progress, found)
     except KeyboardInterrupt:
         raise Interrupted(found) from None
+
+
+def _spread(scene, starts, max_solutions, per_start, comm, progress, found):
+    """On several ranks, as sweep does: each rank runs deflation from its share of the
+    starts on its own communicator (on this small 1D problem a solve on one rank is
+    faster than on two: discover at Vhat = 0.85, w = 4 took 64 s on 2 ranks against 9 s
+    serial), then the solutions are gathered in the order of the starts and those
+    found on two ranks are kept once (same_solution)."""
+    starts = list(starts or default_guesses(scene))
+    mine = [starts[i] for i in range(comm.rank, len(starts), comm.size)]
+    _discover(scene, mine, max_solutions, per_start, MPI.COMM_SELF,
+              progress if comm.rank == 0 else None, found)
+    index = {}
+    for i, (name, _) in enumerate(starts):
+        index.setdefault(name, i)
+
+    def start_of(res):
+        return next((index[n] for n in index if f"the start '{n}'" in " ".join(res.notes)), 0)
+
+    mine = [(start_of(r), k, r.as_dict()) for k, r in enumerate(found)]
+    gathered = sorted((t for part in comm.allgather(mine) for t in part),
+                      key=lambda t: (t[0], t[1]))
+    out = []
+    for _, _, d in gathered:
+        res = api.Result.from_dict(d)
+        if not any(same_solution(res, other) for other in out):
+            out.append(res)
+    found[:] = out[:max_solutions]
+    return found
+
+
+def same_solution(a, b, rtol=1e-6):
+    """Two Results of one scene are the same solution: reals and profile agree to rtol."""
+    scale = max(1.0, abs(a.p0), abs(b.p0), abs(a.p_ext), abs(b.p_ext))
+    if any(abs(getattr(a, k) - getattr(b, k)) > rtol * scale for k in ("p0", "p_ext", "w")):
+        return False
+    if abs(a.length - b.length) > rtol * max(a.length, b.length):
+        return False
+    pa, pb = a.profile, b.profile
+    return all(len(pa[k]) == len(pb[k]) and
+               np.allclose(pa[k], pb[k], rtol=0, atol=rtol * max(1.0, a.length))
+               for k in ("r", "z", "psi"))
 
 
 class Interrupted(KeyboardInterrupt):
@@ -143,6 +187,7 @@ class Interrupted(KeyboardInterrupt):
 
 
 def _discover(scene, starts, max_solutions, per_start, comm, progress, found):
+    """Deflation from each start in turn, deflating all found so far; found fills up."""
     solver = ShapeSolver(scene, comm)
     engine = Deflation(solver)
     for name, g in starts or default_guesses(scene):

@@ -92,3 +92,18 @@ def test_the_writers_raise_on_every_rank(folder):
         except output.OutputError:
             raised = True
         assert_collective(raised)
+
+
+def test_discover_spreads_its_starts_over_the_ranks():
+    """Each rank deflates from its share of the starts on its own communicator (as sweep
+    does; on 2 ranks the shared mesh made discover 7x slower than serial); the gathered
+    solutions are distinct and are those of the serial run from the same starts."""
+    from fenics_membrane.deflation import default_guesses, discover, same_solution
+    sc = Scene(reduced_volume=0.85, w=4.0, cells=64)
+    starts = default_guesses(sc)[:4]
+    par = discover(sc, starts=starts, comm=comm)
+    ser = discover(sc, starts=starts, comm=MPI.COMM_SELF)
+    distinct = all(not same_solution(a, b) for i, a in enumerate(par) for b in par[:i])
+    same = len(par) == len(ser) >= 2 and all(any(same_solution(a, b) for b in ser) for a in par)
+    assert_collective(distinct and same and all(r.ranks == 1 for r in par),
+                      msg=f"{[r.p0 for r in par]} vs {[r.p0 for r in ser]}")

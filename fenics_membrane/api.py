@@ -750,7 +750,11 @@ def load(path):
                           points=[Result.from_dict(p) for p in d["points"]],
                           folds=d.get("folds", []))
         return Result.from_dict(d)
-    except (OSError, ValueError, KeyError, TypeError) as e:
+    except KeyError as e:
+        raise InputError(f"cannot read {path}: not a solve or branch JSON (no {e})") from None
+    except TypeError as e:
+        raise InputError(f"cannot read {path}: not a solve or branch JSON ({e})") from None
+    except (OSError, ValueError) as e:
         raise InputError(f"cannot read {path}: {e}") from None
 
 

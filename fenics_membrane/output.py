@@ -35,6 +35,9 @@ def why_not_writable(path):
         return f"cannot write {path}: no folder {folder}"
     if not os.access(folder, os.W_OK | os.X_OK):
         return f"cannot write {path}: the folder {folder} is not writable"
+    if os.path.exists(path) and not os.path.isfile(path):
+        # a device (/dev/null), fifo or socket: renaming onto it would replace it
+        return f"cannot write {path}: not a regular file"
     if os.path.exists(path) and not os.access(path, os.W_OK):
         return f"cannot write {path}: the file is read-only"
     return None
@@ -94,7 +97,7 @@ def staged(targets, produce):
     renamed onto its target, in order. On any failure the temporary folder is removed
     and the targets are untouched.
     """
-    targets = list(targets)
+    targets = [os.path.realpath(t) for t in targets]  # through symbolic links
     for t in targets:
         reason = why_not_writable(t)
         if reason:

@@ -228,6 +228,7 @@ def test_a_result_that_failed_does_not_replace_a_file(capsys, tmp_path, good):
     (["branch", "--from", "0.9", "--to", "0.8", "--step", "0.05", "--csv", "/nonexistent/b.csv"],
      "no folder"),
     (["solve", "--reduced-volume", "0.8", "--json", "/tmp"], "folder"),
+    (["solve", "--reduced-volume", "0.8", "--json", "/dev/null"], "not a regular file"),
 ])
 def test_output_paths_are_checked_before_the_computation(capsys, args, words):
     t0 = time.process_time()
@@ -351,3 +352,12 @@ def test_the_cheap_error_estimate_and_its_warning(capsys):
         assert 0.5 < est / abs(p0 - ref.p0) < 20
     res = solve(Scene(reduced_volume=0.75, cells=16), comm=MPI.COMM_SELF, estimate=True)
     assert abs(res.error_estimate["p0"] / abs(res.p0 - ref.p0) - 1) < 0.2
+
+
+def test_writing_through_a_symbolic_link_keeps_the_link(tmp_path):
+    real = tmp_path / "real.json"
+    real.write_text("{}")
+    link = tmp_path / "link.json"
+    link.symlink_to(real)
+    output.write_json(str(link), {"a": 1}, MPI.COMM_SELF)
+    assert link.is_symlink() and json.loads(real.read_text()) == {"a": 1}

@@ -18,13 +18,15 @@ written beside it, NAME.not-converged.EXT.
 
 exit status: 0 success; 1 not converged, branch not completed or nothing found (files
 are still written); 2 bad input or an output that cannot be written (one line on
-stderr); 130 interrupted by Ctrl-C (a branch's converged points are saved first).
+stderr); 130 interrupted by Ctrl-C or SIGTERM (a branch's converged points are saved
+first).
 """
 
 import argparse
 import math
 import os
 import re
+import signal
 import sys
 
 import numpy as np
@@ -375,14 +377,16 @@ def _outputs(args):
     return [getattr(args, "json", None), getattr(args, "csv", None)]
 
 
-def _save(write, obj, path, ok, comm):
-    """write(obj, path, comm), or beside path when obj failed and path already exists."""
+def _save(write, obj, path, ok, comm, say=True):
+    """write(obj, path, comm), or beside path when obj failed and path already exists
+    (and say so, unless say is False). Returns the path written."""
     if not path:
         return None
     if not ok and comm.bcast(os.path.exists(path) if comm.rank == 0 else None, root=0):
         other = _beside(path)
-        _say(comm, f"note: {path} exists and this result did not converge (or the branch "
-                   f"is not complete): written to {other} instead")
+        if say:
+            _say(comm, f"note: {path} exists and this result did not converge (or the "
+                       f"branch is not complete): written to {other} instead")
         path = other
     write(obj, path, comm)
     return path
@@ -512,7 +516,7 @@ def _branch(args, api, scene, guess, comm, quiet):
                             guess, args.guess_amplitude, comm, progress=progress,
                             max_points=max_points)
     except api.Interrupted as e:
-        saved = " and ".join(p for p in _write_branch(args, api, e.partial, comm) if p)
+        saved = " and ".join(p for p in _write_branch(args, api, e.partial, comm, False) if p)
         _say(comm, f"interrupted: {len(e.partial.points)} converged points"
                    + (f" saved to {saved}" if saved else " (nothing saved: no --json, --csv)"))
         return 130
@@ -530,9 +534,9 @@ def _branch(args, api, scene, guess, comm, quiet):
     return 0 if br.completed else 1
 
 
-def _write_branch(args, api, br, comm):
-    return (_save(api.save_json, br, args.json, br.completed, comm),
-            _save(api.save_csv, br, args.csv, br.completed, comm))
+def _write_branch(args, api, br, comm, say=True):
+    return (_save(api.save_json, br, args.json, br.completed, comm, say),
+            _save(api.save_csv, br, args.csv, br.completed, comm, say))
 
 
 def _floats(text, name):
@@ -594,7 +598,8 @@ def _discover(args, scene, comm, quiet):
                                        per_start=args.per_start, comm=comm, progress=progress)
         except deflation.Interrupted as e:
             saved = _save(lambda f, path, c: output.write_json(
-                path, {"solutions": [r.as_dict() for r in f]}, c), e.found, args.json, False, comm)
+                path, {"solutions": [r.as_dict() for r in f]}, c), e.found, args.json, False,
+                comm, say=False)
             _say(comm, f"interrupted: {len(e.found)} solutions found"
                        + (f", saved to {saved}" if saved else ""))
             return 130
@@ -685,6 +690,7 @@ def main(argv=None):
     from mpi4py import MPI
     comm = MPI.COMM_WORLD
     argv = sys.argv[1:] if argv is None else argv
+    previous = _on_sigterm()
     try:
         return run(argv)
     except InputError as e:  # raised on every rank alike (validation, output.on_root)
@@ -704,3 +710,19 @@ def main(argv=None):
             sys.stderr.flush()
             comm.Abort(1)
         return 1
+    finally:
+        if previous is not None:
+            signal.signal(signal.SIGTERM, previous)
+
+
+def _interrupt(signum, frame):
+    raise KeyboardInterrupt
+
+
+def _on_sigterm():
+    """SIGTERM (what mpirun sends its ranks on Ctrl-C, and kill's default) is handled as
+    Ctrl-C: a branch saves its converged points. Returns the previous handler."""
+    try:
+        return signal.signal(signal.SIGTERM, _interrupt)
+    except ValueError:  # not the main thread
+        return None

@@ -7,6 +7,7 @@ the interrupt tests send SIGINT to a real run in a subprocess.
 import json
 import math
 import os
+import shutil
 import signal
 import subprocess
 import sys
@@ -247,25 +248,45 @@ def test_json_and_csv_on_one_file_and_export_n_theta(capsys, tmp_path, good):
     assert os.listdir(tmp_path) == []
 
 
-def _interrupt(tmp_path, args, after=4.0):
-    p = subprocess.Popen([sys.executable, "-m", "fenics_membrane", *map(str, args)], cwd=ROOT,
-                         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+MPIRUN = ["mpirun", "-n", "2", "--allow-run-as-root", "--oversubscribe"]
+
+
+def _interrupt(args, after=1.0, launcher=()):
+    """Start a run with -snes_monitor, and send SIGINT `after` seconds after its first
+    Newton iteration (so that the run is past its start-up, however loaded the machine)."""
+    # without this process's own MPI environment (mpi4py ran MPI_Init here as a singleton)
+    env = {k: v for k, v in os.environ.items() if not k.startswith(("OMPI_", "PMIX_"))}
+    p = subprocess.Popen([*launcher, sys.executable, "-m", "fenics_membrane", *map(str, args),
+                          "-snes_monitor"], cwd=ROOT, stdout=subprocess.PIPE,
+                         stderr=subprocess.PIPE, text=True, env=env)
+    for line in p.stdout:
+        if "SNES Function norm" in line:
+            break
     time.sleep(after)
     p.send_signal(signal.SIGINT)
-    out, err = p.communicate(timeout=120)
-    return p.returncode, err.splitlines()
+    try:
+        out, err = p.communicate(timeout=120)
+    except subprocess.TimeoutExpired:
+        p.kill()
+        pytest.fail("the interrupted run hangs")
+    return p.returncode, [e for e in err.splitlines() if e.startswith("fenics-membrane")]
 
 
-@pytest.mark.parametrize("method", ["natural", "arclength"])
-def test_ctrl_c_saves_the_converged_points(tmp_path, method):
-    """SIGINT to a real branch run: exit 130, one line, the converged points on disk."""
+@pytest.mark.parametrize("method, launcher", [("natural", ()), ("arclength", ()),
+                                              ("natural", MPIRUN)])
+def test_ctrl_c_saves_the_converged_points(tmp_path, method, launcher):
+    """SIGINT to a real branch run: exit 130, one line, the converged points on disk.
+    Under mpirun (which passes Ctrl-C on to its ranks as SIGTERM, handled alike) both
+    ranks save together; mpirun itself then exits with 1."""
+    if launcher and not shutil.which("mpirun"):
+        pytest.skip("no mpirun")
     path = tmp_path / "b.json"
     path.write_text("{}")  # an earlier file: an interrupted branch goes beside it
-    code, err = _interrupt(tmp_path, ["branch", "--from", 0.95, "--to", 0.5, "--step", 1e-5,
-                                      "--cells", 32, "--method", method, "--max-points",
-                                      "100000", "--json", str(path), "--quiet"])
-    assert code == 130 and err[-1].startswith("fenics-membrane: interrupted:"), err
-    assert "Traceback" not in "\n".join(err) and len(err) <= 2
+    code, err = _interrupt(["branch", "--from", 0.95, "--to", 0.5, "--step", 1e-5,
+                            "--cells", 32, "--method", method, "--max-points", "100000",
+                            "--json", str(path), "--quiet"], launcher=launcher)
+    assert code == (1 if launcher else 130), err
+    assert len(err) == 1 and err[0].startswith("fenics-membrane: interrupted:"), err
     assert path.read_text() == "{}"
     d = json.loads((tmp_path / "b.not-converged.json").read_text())
     assert not d["completed"] and len(d["points"]) >= 2 and all(p["converged"] for p in d["points"])

@@ -205,8 +205,9 @@ def _is_petsc(token):
 def _split_petsc(argv):
     """Split argv into ours (--long) and PETSc's (-single_dash, each with its value if any).
 
-    A negative number after one of our flags (--w -inf, --guess-amplitude -0.2) is that
-    flag's value, joined as --flag=value so that argparse takes it so too.
+    A negative number after one of our flags (--w -inf, --guess-amplitude -0.2,
+    --w-values -1,2) is that flag's value, joined as --flag=value so that argparse takes
+    it so too.
     """
     ours, petsc, i = [], [], 0
     while i < len(argv):
@@ -216,7 +217,8 @@ def _split_petsc(argv):
             petsc += argv[i:i + 1 + has_value]
             i += 1 + has_value
         elif argv[i].startswith("--") and "=" not in argv[i] and i + 1 < len(argv) \
-                and argv[i + 1].startswith("-") and _is_number(argv[i + 1]):
+                and argv[i + 1].startswith("-") and not argv[i + 1].startswith("--") \
+                and not _is_petsc(argv[i + 1]):
             ours.append(f"{argv[i]}={argv[i + 1]}")
             i += 2
         else:

@@ -311,6 +311,7 @@ def test_ctrl_c_saves_the_converged_points(tmp_path, method, launcher):
     (["solve", "--reduced-volume", "0.8", "--guess-harmonics", "2:1e300"], "--guess-harmonics"),
     (["solve", "--reduced-volume", "0.8", "--cells", "1", "--degree", "1"], "cells"),
     (["solve", "--reduced-volume", "0.8", "--w", "-inf"], "w must be a finite"),
+    (["sweep", "--w-values", "-1,nan", "--reduced-volumes", "0.9"], "--w-values"),
     (["branch", "--from", "0.9", "--to", "0.8", "--step", "1e-300"], "--step"),
     (["branch", "--from", "0.9", "--to", "0.8", "--step", "1e-300", "--method", "arclength"],
      "--step"),

@@ -383,3 +383,15 @@ def test_writing_through_a_symbolic_link_keeps_the_link(tmp_path):
     link.symlink_to(real)
     output.write_json(str(link), {"a": 1}, MPI.COMM_SELF)
     assert link.is_symlink() and json.loads(real.read_text()) == {"a": 1}
+
+
+def test_a_branch_that_fails_keeps_its_converged_points(capsys, tmp_path):
+    """The oblate branch on 16 cells stops near Vhat = 0.12: exit 1, and the JSON and CSV
+    hold every converged point before it, and the failed one, marked."""
+    path, table = tmp_path / "b.json", tmp_path / "b.csv"
+    code, _, err = main(capsys, "branch", "--from", 0.6, "--to", 0.05, "--step", 0.05,
+                        "--cells", 16, "--json", path, "--csv", table)
+    d = json.loads(path.read_text())
+    assert code == 1 and not d["completed"] and any("continuation stopped" in e for e in err)
+    assert all(p["converged"] for p in d["points"][:-1]) and not d["points"][-1]["converged"]
+    assert len(d["points"]) >= 10 and table.read_text().count("\n") == len(d["points"]) + 1

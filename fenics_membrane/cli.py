@@ -504,6 +504,7 @@ def _branch(args, api, scene, guess, comm, quiet):
                              f"(--max-points)")
 
     def progress(i, n, res):
+        _stop_here(comm)
         if not quiet and sys.stderr.isatty():
             print(f"\r point {i + 1}/{n}  {args.parameter}={getattr(res, name):.6g}  "
                   f"its={res.newton_iterations}", end="", file=sys.stderr, flush=True)
@@ -713,18 +714,40 @@ def main(argv=None):
             comm.Abort(1)
         return 1
     finally:
-        if previous is not None:
-            signal.signal(signal.SIGTERM, previous)
+        for sig, handler in (previous or {}).items():
+            signal.signal(sig, handler)
+
+
+_PENDING = [False]  # a signal arrived on this rank (several ranks: not yet acted on)
 
 
 def _interrupt(signum, frame):
-    raise KeyboardInterrupt
+    """Serial: Ctrl-C at once. On several ranks an exception in one rank while another
+    waits in a collective would hang both, so the first signal only marks the rank, and
+    the run stops at the next point of a branch, on every rank together (_stop_here);
+    a second signal stops at once."""
+    from mpi4py import MPI
+    if MPI.COMM_WORLD.size == 1 or _PENDING[0]:
+        raise KeyboardInterrupt
+    _PENDING[0] = True
+
+
+def _stop_here(comm):
+    """A safe point (after a branch point): KeyboardInterrupt on every rank if any rank
+    was signalled."""
+    from mpi4py import MPI
+    if comm.size > 1 and comm.allreduce(_PENDING[0], op=MPI.LOR):
+        raise KeyboardInterrupt
 
 
 def _on_sigterm():
     """SIGTERM (what mpirun sends its ranks on Ctrl-C, and kill's default) is handled as
-    Ctrl-C: a branch saves its converged points. Returns the previous handler."""
+    Ctrl-C, and on several ranks SIGINT as well (see _interrupt): a branch saves its
+    converged points. Returns the previous handlers."""
+    from mpi4py import MPI
+    _PENDING[0] = False
+    sigs = [signal.SIGTERM] + ([signal.SIGINT] if MPI.COMM_WORLD.size > 1 else [])
     try:
-        return signal.signal(signal.SIGTERM, _interrupt)
+        return {s: signal.signal(s, _interrupt) for s in sigs}
     except ValueError:  # not the main thread
         return None

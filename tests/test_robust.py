@@ -276,8 +276,8 @@ def _interrupt(args, after=1.0, launcher=()):
                                               ("natural", MPIRUN)])
 def test_ctrl_c_saves_the_converged_points(tmp_path, method, launcher):
     """SIGINT to a real branch run: exit 130, one line, the converged points on disk.
-    Under mpirun (which passes Ctrl-C on to its ranks as SIGTERM, handled alike) both
-    ranks save together; mpirun itself then exits with 1."""
+    Under mpirun (which passes Ctrl-C on to its ranks as SIGTERM, and kills them 1 s
+    later) the ranks stop together at the next point and save; mpirun exits with 1."""
     if launcher and not shutil.which("mpirun"):
         pytest.skip("no mpirun")
     path = tmp_path / "b.json"

@@ -334,7 +334,7 @@ def _validate(args, comm):
         args.guess_amplitude = 0.1 if a is None else a
     if args.command == "export" and args.point != -1 and api_kind(args.file) == "solve":
         raise InputError(f"--point is for a branch; {args.file} holds one solve")
-    if getattr(args, "cells", None) is not None and args.cells < comm.size:
+    if getattr(args, "cells", None) is not None and 1 <= args.cells < comm.size:
         raise InputError(f"--cells {args.cells} on {comm.size} ranks: every rank needs a cell "
                          f"(take --cells >= {comm.size})")
     mp = getattr(args, "max_points", None)

@@ -398,7 +398,8 @@ class Interrupted(KeyboardInterrupt):
 
 
 def _sphere_at(scene, name, value):
-    return name == "reduced_volume" and value == 1 and scene.p_ext is None
+    vhat = value if name == "reduced_volume" else scene.reduced_volume
+    return vhat == 1 and scene.p_ext is None
 
 
 def _natural(scene, name, values, guess, amplitude, comm, min_step, progress, points):

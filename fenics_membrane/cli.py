@@ -334,6 +334,8 @@ def _validate(args, comm):
         args.guess_amplitude = 0.1 if a is None else a
     if args.command == "export" and args.point != -1 and api_kind(args.file) == "solve":
         raise InputError(f"--point is for a branch; {args.file} holds one solve")
+    if args.command == "plot" and args.x is not None and api_kind(args.file) == "solve":
+        raise InputError(f"--x is for a branch diagram; {args.file} holds one solve")
     if getattr(args, "cells", None) is not None and 1 <= args.cells < comm.size:
         raise InputError(f"--cells {args.cells} on {comm.size} ranks: every rank needs a cell "
                          f"(take --cells >= {comm.size})")
@@ -436,6 +438,12 @@ def _run(args, comm):
         if args.p_ext is None:
             raise InputError("solve needs --reduced-volume (or --p-ext)")
         vhat = 0.9
+    if args.p_ext is not None and vhat == 1:
+        raise InputError("with --p-ext, --reduced-volume picks the starting shape: take it "
+                         "below 1 (at 1 the sphere is the only shape)")
+    if args.command == "branch" and args.parameter == "w" and vhat == 1:
+        raise InputError("branch --parameter w at --reduced-volume 1: a rotating sphere is "
+                         "no equilibrium (take Vhat < 1)")
     if args.command == "branch":
         if args.parameter == "w" and args.angular_momentum is not None:
             raise InputError("branch --parameter w cannot take --angular-momentum (w is then an unknown)")

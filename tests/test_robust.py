@@ -132,9 +132,11 @@ def test_c_kappa_is_scaled_out():
     assert abs(tiny.length - one.length) < 1e-12
 
 
-def test_export_point_of_a_solve_is_refused(capsys, good):
+def test_branch_options_of_plot_and_export_are_refused_for_a_solve(capsys, good):
     code, _, err = main(capsys, "export", good[1], "--point", 0)
     one_line(code, err, "--point")
+    code, _, err = main(capsys, "plot", good[1], "--x", "w")
+    one_line(code, err, "--x")
 
 
 def test_vhat_1_in_branch_sweep_and_discover(capsys):
@@ -324,6 +326,9 @@ def test_ctrl_c_saves_the_converged_points(tmp_path, method, launcher):
     (["branch", "--from", "0.9", "--to", "inf", "--step", "0.05"], "--to"),
     (["branch", "--from", "0.9", "--to", "1.5", "--step", "0.05"], "--to"),
     (["export", "x.json", "--n-theta", "100000000"], "--n-theta"),
+    (["solve", "--reduced-volume", "1", "--p-ext", "-12"], "--p-ext"),
+    (["branch", "--parameter", "w", "--reduced-volume", "1", "--from", "0", "--to", "1",
+      "--step", "0.5"], "rotating sphere"),
 ])
 def test_bad_input_is_exit_2_and_one_line(capsys, args, words):
     code, out, err = main(capsys, *args)

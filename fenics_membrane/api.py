@@ -216,7 +216,12 @@ def result_of(solver: ShapeSolver, converged, reason, its, seconds, notes=()):
 def initial_guess(scene, guess="oblate", amplitude=0.1):
     """A guess dict: the name of a geometric guess, a Result, or a guess dict itself."""
     if isinstance(guess, Result):
-        return rescaled(guess, scene.area).guess()
+        g = rescaled(guess, scene.area).guess()
+        if guess.c_kappa > 0 and scene.c_kappa > 0 and guess.c_kappa != scene.c_kappa:
+            # the multipliers scale with c_kappa (exactly at w = 0)
+            g["p0"] *= scene.c_kappa / guess.c_kappa
+            g["p_ext"] *= scene.c_kappa / guess.c_kappa
+        return g
     if isinstance(guess, dict):
         return guess
     return guesses.make(guess, scene, amplitude)

@@ -130,6 +130,10 @@ def test_c_kappa_is_scaled_out():
     for k in ("p0", "p_ext", "bending_energy"):
         assert abs(getattr(tiny, k) - 1e-8 * getattr(one, k)) < 1e-10 * abs(1e-8 * getattr(one, k))
     assert abs(tiny.length - one.length) < 1e-12
+    # a start from c_kappa = 1 has its multipliers scaled too (from them unscaled, SNES's
+    # tolerance scaled with p0 / c_kappa = 5e8 accepted a residual of 6e-8: CHECK_FAILED)
+    again = solve(Scene(reduced_volume=0.75, cells=32, c_kappa=1e-8), one, comm=MPI.COMM_SELF)
+    assert again.converged and abs(again.p0 - tiny.p0) < 1e-10 * abs(tiny.p0)
 
 
 def test_branch_options_of_plot_and_export_are_refused_for_a_solve(capsys, good):

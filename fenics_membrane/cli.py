@@ -127,7 +127,8 @@ def _physics(p, with_volume, unused=()):
 
 
 def parser():
-    doc = __doc__.split("\n\n", 1)
+    parts = __doc__.split("\n\n")  # title, commands (argparse lists them), the rest
+    doc = [parts[0], "\n\n".join(parts[2:])]
     p = _Parser(prog="fenics-membrane", description=doc[0], epilog=doc[1])
     from . import __version__
     p.add_argument("--version", action="version", version=f"fenics-membrane {__version__}")

@@ -383,7 +383,7 @@ class Stability:
         u = x.sub(0)
         bc1 = [fem.dirichletbc(PETSc.ScalarType(0), fem.locate_dofs_topological(
             V1, 0, mesh.locate_entities_boundary(
-                self.solver.msh, 0, lambda p: np.isclose(p[0], 0) | np.isclose(p[0], 1))))] \
+                self.solver.msh, 0, lambda p: np.isclose(p[0], 0) | np.isclose(p[0], 1))), V1)] \
             if m != 1 else []
         beta = fem.petsc.LinearProblem(
             b * e * ufl.dx, u.dx(0) / self.L * e * ufl.dx, bcs=bc1,

@@ -1,0 +1,302 @@
+"""An independent check of the second variation (fenics_membrane/stability.py) by finite
+differences of the full nonlinear Lagrangian of the 3D surface, numpy only.
+
+At a converged equilibrium, the profile's tilt angle psi is fitted by one smooth Legendre
+series on [0, L]; r and z are its spectral integrals. For a displacement u(s) cos(m theta)
+along the normal n, the surface X + eps u cos(m theta) n is sampled on a tensor grid
+(Gauss-Legendre in s, equispaced in theta) and differentiated spectrally (the Legendre
+interpolant in s, FFT in theta); its first and second fundamental forms give the mean
+curvature kappa = -g^ij b_ij and dA = |X_theta x X_s| ds dtheta, hence
+
+    H = 1/2 int kappa^2 dA,  A,  V = int z n_z dA (divergence theorem),
+    I = rho int (|Y|^2 delta_ij - Y_i Y_j) dA, Y = X - centroid (the full tensor),
+
+and the Lagrangians (the project's signs, forms/second_variation.py)
+
+    fixed w:  H - p0 A - p_ext V - (w^2/2) I_zz         (I_zz about the centre of mass)
+    fixed J:  H - p0 A - p_ext V + (J^2/2) (I^-1)_zz,    J = w I_zz at eps = 0.
+
+Nothing here uses UFL or forms/. The n-point central difference in the complex eps
+plane (Cauchy's integral by the trapezoid rule on |eps| = 0.05, 16 points; 11 digits,
+where the real second difference Richardson-extrapolated from eps = 0.01..0.00125 gives 8
+and loses the rest to round-off) is d^2 L / d eps^2 and must equal
+Stability.quadratic_form (the raw Hessian K(u, u) plus the mode's low-rank terms: the
+centre of mass for m = 1, and at fixed J the (dI_zz)^2 and (dI_xz)^2 terms of
+shared/notes/stability.md section 2); the first derivative of A, V, I_zz, int x dA and
+I_xz must equal the module's border rows applied to u. The method itself is checked on
+the sphere against the exact spectrum (tests/test_stability.py's formula).
+
+Measured (P4, 64 cells, Vhat = 0.75; printed by `python3 -m pytest -s -q
+tests/test_stability_fd.py`, and for more shapes and meshes by benchmarks/stability_fd.py):
+every m = 0..3 agrees to 3e-8 relative or better, the rows to 1e-10.
+"""
+
+import math
+
+import numpy as np
+import pytest
+from numpy.polynomial import legendre as leg
+
+# -- the independent side: numpy only ----------------------------------------------------
+
+def legendre_grid(n, length):
+    """Gauss-Legendre nodes and weights on [0, length], the Vandermonde matrix and the
+    spectral differentiation matrix of the degree n - 1 interpolant through the nodes."""
+    x, wq = leg.leggauss(n)
+    V = leg.legvander(x, n - 1)
+    Dc = np.zeros((n, n))
+    for k in range(1, n):
+        e = np.zeros(k + 1)
+        e[k] = 1.0
+        Dc[:k, k] = leg.legder(e)
+    D = V @ Dc @ np.linalg.inv(V) * (2.0 / length)
+    return (x + 1) * length / 2, wq * length / 2, V, D
+
+
+class SmoothProfile:
+    """A smooth profile from samples (s, psi) on [0, length]: psi a Legendre least-squares
+    fit of the given degree, r = int cos psi, z = int sin psi (spectral integration),
+    everything at n Gauss-Legendre nodes; z is measured from the centre of mass."""
+
+    def __init__(self, s, psi, length, degree=60, n=160):
+        self.length = length
+        coef = leg.legfit(2 * np.asarray(s) / length - 1, psi, degree)
+        self.s, self.w, V, self.D = legendre_grid(n, length)
+        x = 2 * self.s / length - 1
+        self.psi = leg.legval(x, coef)
+        Vi = np.linalg.inv(V)
+
+        def integral(f):
+            c = leg.legint(Vi @ f, lbnd=-1) * length / 2
+            return leg.legval(x, c), float(leg.legval(1.0, c))
+
+        self.r, self.r_end = integral(np.cos(self.psi))
+        z, _ = integral(np.sin(self.psi))
+        self.z = z - np.sum(self.w * self.r * z) / np.sum(self.w * self.r)
+
+    def kappa(self):
+        """psi_s + sin(psi) / r at the nodes."""
+        return self.D @ self.psi + np.sin(self.psi) / self.r
+
+
+def measures(P, u, m, eps, n_theta=24, rho=1.0):
+    """A, V, H / c_kappa, int x dA and the inertia tensor about the centroid of the
+    surface X + eps u cos(m theta) n, n = (sin psi cos theta, sin psi sin theta, -cos psi)."""
+    th = 2 * math.pi * np.arange(n_theta) / n_theta
+    k = np.fft.fftfreq(n_theta, 1.0 / n_theta)
+    phi = eps * u[:, None] * np.cos(m * th)[None, :]
+    a = P.r[:, None] + phi * np.sin(P.psi)[:, None]
+    X = np.stack([a * np.cos(th), a * np.sin(th), P.z[:, None] - phi * np.cos(P.psi)[:, None]])
+
+    def d_theta(F, order):
+        D = np.fft.ifft((1j * k) ** order * np.fft.fft(F, axis=-1), axis=-1)
+        return D if np.iscomplexobj(F) else D.real
+
+    def d_s(F):
+        return np.einsum("ij,cjk->cik", P.D, F)
+
+    Xs, Xt, Xtt = d_s(X), d_theta(X, 1), d_theta(X, 2)
+    Xss, Xst = d_s(Xs), d_s(Xt)
+    normal = np.cross(Xt, Xs, axis=0)  # outward: (sin psi, 0, -cos psi) r at theta = 0
+    density = np.sqrt(np.sum(normal**2, axis=0))
+    N = normal / density
+    E, F, G = (np.sum(p * q, axis=0) for p, q in ((Xs, Xs), (Xs, Xt), (Xt, Xt)))
+    e, f, g = (np.sum(p * N, axis=0) for p in (Xss, Xst, Xtt))
+    kappa = -(G * e - 2 * F * f + E * g) / (E * G - F**2)
+    W = P.w[:, None] * (2 * math.pi / n_theta) * density  # dA at the grid points
+    A = np.sum(W)
+    centroid = np.array([np.sum(W * X[i]) for i in range(3)]) / A
+    Y = X - centroid[:, None, None]
+    Y2 = np.sum(Y**2, axis=0)
+    I = np.array([[rho * np.sum(W * ((i == j) * Y2 - Y[i] * Y[j])) for j in range(3)]
+                  for i in range(3)])
+    return {"A": A, "V": np.sum(W * X[2] * N[2]), "H": 0.5 * np.sum(W * kappa**2),
+            "x_area": np.sum(W * X[0]), "I": I, "I_zz_axis": rho * np.sum(W * (X[0]**2 + X[1]**2))}
+
+
+def lagrangian(P, u, m, eps, reals, fixed="w", c_kappa=1.0, rho=1.0, I0=None):
+    q = measures(P, u, m, eps, rho=rho)
+    value = c_kappa * q["H"] - reals["p0"] * q["A"] - reals["p_ext"] * q["V"]
+    w = reals["w"]
+    if fixed == "w" or w == 0:
+        return value - w**2 / 2 * q["I"][2, 2]
+    J = w * I0
+    return value + J**2 / 2 * np.linalg.inv(q["I"])[2, 2]
+
+
+def richardson(f, order, h=0.01, levels=4):
+    """The first (order 1) or second (order 2) derivative of f at 0 by central
+    differences at eps = h, h/2, ..., Richardson extrapolated (error O(h^(2 levels)));
+    round-off limits it to about 1e-16 |f| / (h 2^(1 - levels))^2."""
+    f0 = f(0.0) if order == 2 else 0.0
+    steps = h / 2.0 ** np.arange(levels)
+    D = [(f(e) - 2 * f0 + f(-e)) / e**2 if order == 2 else (f(e) - f(-e)) / (2 * e)
+         for e in steps]
+    for j in range(1, levels):
+        D = [(4**j * D[i + 1] - D[i]) / (4**j - 1) for i in range(len(D) - 1)]
+    return D[0]
+
+
+def taylor(f, order, radius=0.05, n=16):
+    """The order-th derivative of f at 0 from f at eps = radius exp(2 pi i k / n): the
+    trapezoid rule of Cauchy's integral (the n-point central difference in the complex
+    plane), exact up to the Taylor coefficient of order n + order times radius^n, with
+    round-off 1e-16 |f| / radius^order. f real on the real axis: f(conj e) = conj f(e)."""
+    e = radius * np.exp(2j * math.pi * np.arange(n // 2 + 1) / n)
+    vals = np.array([f(x) for x in e]) * e ** (-order)
+    full = np.concatenate([vals, np.conj(vals[1:(n + 1) // 2][::-1])])
+    return math.factorial(order) * float(np.mean(full).real)
+
+
+def test_fd_on_the_sphere():
+    """The independent side alone, at the unit sphere with p0 = 3, p_ext = -6: the second
+    derivative along Y_lm equals lambda_l int u^2 dA, lambda_l = (l - 1)(l + 2)(l (l + 1) - p0)
+    (tests/test_stability.py), for m = 0..3, and A, V, H are exact."""
+    ss = np.linspace(0, math.pi, 201)
+    P = SmoothProfile(ss, ss, math.pi, degree=3)
+    base = measures(P, 0 * P.s, 0, 0.0)
+    assert abs(base["A"] - 4 * math.pi) < 1e-12 and abs(base["H"] - 8 * math.pi) < 1e-12
+    assert abs(base["V"] - 4 * math.pi / 3) < 1e-12
+    reals = {"p0": 3.0, "p_ext": -6.0, "w": 0.0}
+    c, s = np.cos(P.s), np.sin(P.s)
+    for m, u, l in ((0, (3 * c**2 - 1) / 2, 2), (1, s * c, 2), (2, s**2, 2), (2, s**2 * c, 3),
+                    (3, s**3, 3)):
+        exact = ((l - 1) * (l + 2) * (l * (l + 1) - reals["p0"]) * (2 if m == 0 else 1)
+                 * math.pi * np.sum(P.w * u**2 * s))
+        f = lambda e: lagrangian(P, u, m, e, reals)  # noqa: E731
+        q, q_real = taylor(f, 2), richardson(f, 2)
+        assert abs(q - exact) < 1e-10 * abs(exact), (m, l, q, exact)
+        assert abs(q_real - exact) < 1e-7 * abs(exact), (m, l, q_real, exact)
+
+
+# -- the module's side -------------------------------------------------------------------
+
+SHAPES = {  # name: (guess, w), all at Vhat = 0.75, P4 on 64 cells
+    "oblate w=0": ("oblate", 0.0),
+    "prolate w=0": ("prolate", 0.0),
+    "oblate w=2": ("oblate", 2.0),
+    "prolate w=2": ("prolate", 2.0),
+}
+# u = r^m (a0 + a1 z + a2 z^2 + a3 cos psi), z about the centre of mass: mode m's pole
+# regularity (u ~ r^m; u_s = 0 at the poles for m = 0), even and odd parts in z
+COEFFICIENTS = {0: (0.5, -0.4, 0.0, 0.7), 1: (1.0, 0.3, 0.2, 0.0), 2: (0.5, -0.4, 0.0, 0.7),
+                3: (1.0, 0.3, 0.2, 0.0)}
+
+
+class Case:
+    """One equilibrium: its ShapeSolver, Stability, smooth profile, and a trial function
+    u = r^m (...) given both as UFL (one compiled expression for every m) and as numbers."""
+
+    def __init__(self, guess, w, cells=64, degree=4):
+        import ufl
+        from dolfinx import fem
+        from mpi4py import MPI
+        from petsc4py import PETSc
+        from fenics_membrane import solve
+        from fenics_membrane.scene import Scene
+        from fenics_membrane.solver import ShapeSolver
+        from fenics_membrane.stability import Stability
+        scene = Scene(reduced_volume=0.75, w=w, cells=cells, degree=degree)
+        self.solver = ShapeSolver(scene, MPI.COMM_SELF)
+        assert solve(scene, guess=guess, solver=self.solver, comm=MPI.COMM_SELF).converged
+        assert self.solver.R == 1.0  # A = 4 pi: the module's unit scale is the scene's
+        self.st = Stability(self.solver)
+        self.reals = self.solver.reals
+        prof = self.solver.profile()
+        # psi sampled at 200 Chebyshev points from the cells' polynomials (a least-squares fit
+        # to the nodes alone is off by 3e-6 in kappa at the poles of the prolate, w = 2)
+        L = self.reals["L"]
+        s = L / 2 * (1 + np.cos(math.pi * (np.arange(200) + 0.5) / 200))
+        self.P = SmoothProfile(s, cellwise(prof["s"], prof["psi"], degree, s), L)
+        # the fit is the solver's shape: its curvature is the solver's kappa field
+        kappa = cellwise(prof["s"], prof["kappa"], degree, self.P.s)
+        self.kappa_misfit = float(np.max(np.abs(self.P.kappa() - kappa)))
+        self.I0 = measures(self.P, 0 * self.P.s, 0, 0.0)["I"][2, 2]
+        msh = self.solver.msh
+        self.m = fem.Constant(msh, PETSc.ScalarType(0))
+        self.a = [fem.Constant(msh, PETSc.ScalarType(0)) for _ in range(4)]
+        a = self.a
+        self.u_ufl = lambda psi, r, z: r**self.m * (a[0] + a[1] * z + a[2] * z**2
+                                                    + a[3] * ufl.cos(psi))
+
+    def set_u(self, m, coef):
+        self.m.value = m
+        for c, v in zip(self.a, coef):
+            c.value = v
+        P = self.P
+        return P.r**m * (coef[0] + coef[1] * P.z + coef[2] * P.z**2 + coef[3] * np.cos(P.psi))
+
+    def second_variation(self, m, coef, fixed):
+        """(module, independent) d^2 L / d eps^2 along u cos(m theta) n."""
+        u = self.set_u(m, coef)
+        q = self.st.quadratic_form(m, fixed, self.u_ufl)
+        fd = taylor(lambda e: lagrangian(self.P, u, m, e, self.reals, fixed, I0=self.I0), 2)
+        return q, fd
+
+    def rows(self, m, coef):
+        """{name: (module row applied to the interpolated u, independent first derivative)}."""
+        from dolfinx import fem
+        u = self.set_u(m, coef)
+        x = fem.Function(self.st.W)
+        pts = self.st.V0.element.interpolation_points
+        pts = pts() if callable(pts) else pts
+        psi, kappa, r = __import__("ufl").split(self.solver.u)
+        x.sub(0).interpolate(fem.Expression(self.u_ufl(psi, r, self.st.z), pts))
+        _, border = self.st.border(m, "J")
+        X = x.x.array[: self.st.n_owned]
+        module = {name: float(row @ X) for name, row, _ in border}
+        P = self.P
+        fd = {"area": lambda q: q["A"], "volume": lambda q: q["V"],
+              "inertia": lambda q: q["I_zz_axis"], "centroid": lambda q: q["x_area"],
+              "product": lambda q: q["I"][0, 2]}
+        return {name: (module[name], taylor(lambda e: fd[name](measures(P, u, m, e)), 1))
+                for name in module if name in fd}
+
+
+def cellwise(s, values, k, query):
+    """The P_k profile values (at its nodes, k + 1 per cell) evaluated at query points."""
+    out = np.empty_like(query)
+    cells = (len(s) - 1) // k
+    c = np.clip(np.searchsorted(s[::k], query, side="right") - 1, 0, cells - 1)
+    for i in range(cells):
+        idx = np.arange(i * k, i * k + k + 1)
+        sel = c == i
+        out[sel] = np.polyval(np.polyfit(s[idx] - s[idx[0]], values[idx], k), query[sel] - s[idx[0]])
+    return out
+
+
+@pytest.fixture(scope="module")
+def cases():
+    return {name: Case(*args) for name, args in SHAPES.items()}
+
+
+def test_second_variation_against_fd(cases):
+    """Every shape, m = 0..3, fixed w and (rotating) fixed J: the module's quadratic form
+    equals the independent second difference to 1e-6 relative (measured: 3e-8)."""
+    print(f"\n{'shape':12s} {'m':>2s} {'fixed':>5s} {'module':>18s} {'independent':>18s} {'rel diff':>9s}")
+    worst = 0.0
+    for name, case in cases.items():
+        # largest in the pole cells (P4, 64 cells: 3e-7; the same for any fit of psi)
+        assert case.kappa_misfit < 1e-6, (name, case.kappa_misfit)
+        for m in range(4):
+            for fixed in ("w", "J") if case.reals["w"] else ("w",):
+                q, fd = case.second_variation(m, COEFFICIENTS[m], fixed)
+                rel = abs(q - fd) / abs(fd)
+                worst = max(worst, rel)
+                print(f"{name:12s} {m:2d} {fixed:>5s} {q:18.12g} {fd:18.12g} {rel:9.1e}")
+                assert rel < 1e-6, (name, m, fixed, q, fd)
+    print(f"worst relative difference {worst:.1e}")
+
+
+def test_first_variations_against_fd(cases):
+    """The border rows of the rotating shapes (all five present at fixed J, w != 0):
+    dA, dV, dI_zz (m = 0), d int x dA and dI_xz (m = 1) of the displacement u cos(m theta) n,
+    against central first differences of the independent measures."""
+    for name in ("oblate w=2", "prolate w=2"):
+        case = cases[name]
+        for m, names in ((0, {"area", "volume", "inertia"}), (1, {"centroid", "product"})):
+            rows = case.rows(m, COEFFICIENTS[m])
+            assert set(rows) == names
+            for key, (module, fd) in rows.items():
+                print(f"{name}, m = {m}, d {key}: module {module:.12g}, independent {fd:.12g}")
+                assert abs(module - fd) < 1e-8 * max(1.0, abs(fd)), (name, m, key, module, fd)

@@ -17,7 +17,7 @@ and the Lagrangians (the project's signs, forms/second_variation.py)
     fixed J:  H - p0 A - p_ext V + (J^2/2) (I^-1)_zz,    J = w I_zz at eps = 0.
 
 Nothing here uses UFL or forms/. The n-point central difference in the complex eps
-plane (Cauchy's integral by the trapezoid rule on |eps| = 0.05, 16 points; 11 digits,
+plane (Cauchy's integral by the trapezoid rule on |eps| = 0.01, 16 points; 12 digits,
 where the real second difference Richardson-extrapolated from eps = 0.01..0.00125 gives 8
 and loses the rest to round-off) is d^2 L / d eps^2 and must equal
 Stability.quadratic_form (the raw Hessian K(u, u) plus the mode's low-rank terms: the
@@ -137,11 +137,13 @@ def richardson(f, order, h=0.01, levels=4):
     return D[0]
 
 
-def taylor(f, order, radius=0.05, n=16):
+def taylor(f, order, radius=0.01, n=16):
     """The order-th derivative of f at 0 from f at eps = radius exp(2 pi i k / n): the
     trapezoid rule of Cauchy's integral (the n-point central difference in the complex
     plane), exact up to the Taylor coefficient of order n + order times radius^n, with
-    round-off 1e-16 |f| / radius^order. f real on the real axis: f(conj e) = conj f(e)."""
+    round-off 1e-16 |f| / radius^order. f real on the real axis: f(conj e) = conj f(e).
+    radius 0.05 was too large for m = 3 on the oblate (off by 1e-8: the Taylor series in eps
+    converges only for eps m^2 u / r below about 1); 0.005 to 0.02 agree to 1e-12."""
     e = radius * np.exp(2j * math.pi * np.arange(n // 2 + 1) / n)
     vals = np.array([f(x) for x in e]) * e ** (-order)
     full = np.concatenate([vals, np.conj(vals[1:(n + 1) // 2][::-1])])
@@ -185,9 +187,10 @@ COEFFICIENTS = {0: (0.5, -0.4, 0.0, 0.7), 1: (1.0, 0.3, 0.2, 0.0), 2: (0.5, -0.4
 
 class Case:
     """One equilibrium: its ShapeSolver, Stability, smooth profile, and a trial function
-    u = r^m (...) given both as UFL (one compiled expression for every m) and as numbers."""
+    u = r^m (...) given both as UFL (one compiled expression for every m) and as numbers.
+    guess: as fenics_membrane.solve takes it; fit: (degree of psi's series, nodes)."""
 
-    def __init__(self, guess, w, cells=64, degree=4):
+    def __init__(self, guess, w, cells=64, degree=4, vhat=0.75, fit=(60, 160)):
         import ufl
         from dolfinx import fem
         from mpi4py import MPI
@@ -196,18 +199,20 @@ class Case:
         from fenics_membrane.scene import Scene
         from fenics_membrane.solver import ShapeSolver
         from fenics_membrane.stability import Stability
-        scene = Scene(reduced_volume=0.75, w=w, cells=cells, degree=degree)
+        scene = Scene(reduced_volume=vhat, w=w, cells=cells, degree=degree)
         self.solver = ShapeSolver(scene, MPI.COMM_SELF)
         assert solve(scene, guess=guess, solver=self.solver, comm=MPI.COMM_SELF).converged
         assert self.solver.R == 1.0  # A = 4 pi: the module's unit scale is the scene's
         self.st = Stability(self.solver)
         self.reals = self.solver.reals
         prof = self.solver.profile()
-        # psi sampled at 200 Chebyshev points from the cells' polynomials (a least-squares fit
-        # to the nodes alone is off by 3e-6 in kappa at the poles of the prolate, w = 2)
+        # psi sampled at 200 (or 3 x fit degree) Chebyshev points from the cells' polynomials
+        # (a least-squares fit to the nodes alone is off by 3e-6 in kappa at the poles of the
+        # prolate, w = 2)
         L = self.reals["L"]
-        s = L / 2 * (1 + np.cos(math.pi * (np.arange(200) + 0.5) / 200))
-        self.P = SmoothProfile(s, cellwise(prof["s"], prof["psi"], degree, s), L)
+        n = max(200, 3 * fit[0])
+        s = L / 2 * (1 + np.cos(math.pi * (np.arange(n) + 0.5) / n))
+        self.P = SmoothProfile(s, cellwise(prof["s"], prof["psi"], degree, s), L, *fit)
         # the fit is the solver's shape: its curvature is the solver's kappa field
         kappa = cellwise(prof["s"], prof["kappa"], degree, self.P.s)
         self.kappa_misfit = float(np.max(np.abs(self.P.kappa() - kappa)))
@@ -235,12 +240,13 @@ class Case:
 
     def rows(self, m, coef):
         """{name: (module row applied to the interpolated u, independent first derivative)}."""
+        import ufl
         from dolfinx import fem
         u = self.set_u(m, coef)
         x = fem.Function(self.st.W)
         pts = self.st.V0.element.interpolation_points
         pts = pts() if callable(pts) else pts
-        psi, kappa, r = __import__("ufl").split(self.solver.u)
+        psi, _, r = ufl.split(self.solver.u)
         x.sub(0).interpolate(fem.Expression(self.u_ufl(psi, r, self.st.z), pts))
         _, border = self.st.border(m, "J")
         X = x.x.array[: self.st.n_owned]
@@ -261,7 +267,8 @@ def cellwise(s, values, k, query):
     for i in range(cells):
         idx = np.arange(i * k, i * k + k + 1)
         sel = c == i
-        out[sel] = np.polyval(np.polyfit(s[idx] - s[idx[0]], values[idx], k), query[sel] - s[idx[0]])
+        coef = np.polyfit(s[idx] - s[idx[0]], values[idx], k)
+        out[sel] = np.polyval(coef, query[sel] - s[idx[0]])
     return out
 
 
@@ -272,11 +279,14 @@ def cases():
 
 def test_second_variation_against_fd(cases):
     """Every shape, m = 0..3, fixed w and (rotating) fixed J: the module's quadratic form
-    equals the independent second difference to 1e-6 relative (measured: 3e-8)."""
-    print(f"\n{'shape':12s} {'m':>2s} {'fixed':>5s} {'module':>18s} {'independent':>18s} {'rel diff':>9s}")
+    equals the independent second difference to 1e-6 relative (measured: 3e-8; the
+    difference falls as h^6 and is 1e-10 on 128 cells, benchmarks/stability_fd.py)."""
+    print(f"\n{'shape':12s} {'m':>2s} {'fixed':>5s} {'module':>18s} {'independent':>18s} "
+          f"{'rel diff':>9s}")
     worst = 0.0
     for name, case in cases.items():
-        # largest in the pole cells (P4, 64 cells: 3e-7; the same for any fit of psi)
+        # largest in the pole cells, the same for any fit of psi: the solver's kappa against
+        # its psi (P4: 5e-6, 3e-7, 2e-8 on 32, 64, 128 cells)
         assert case.kappa_misfit < 1e-6, (name, case.kappa_misfit)
         for m in range(4):
             for fixed in ("w", "J") if case.reals["w"] else ("w",):

@@ -10,6 +10,11 @@ complex-plane central difference (taylor) and by the real second difference Rich
 extrapolated (richardson), and the relative differences. A difference that falls with the
 mesh is the module's discretisation error; the two independent values agree to their own
 accuracy (taylor about 1e-11, richardson 1e-8: round-off).
+
+Measured (2026-12-14, m = 0..3, worst over fixed w and J): the difference falls about as h^6,
+    Vhat = 0.75 shapes: 1.3e-6 (32 cells), 3e-8 (64), 3e-10 (128);
+    Fig. 5's dumbbell:  2e-5 (32 cells), 3e-7 (64), 1.5e-8 (128),
+and m = 4, 5 the same (--modes 5). 45 s of CPU, the dumbbell's branch included.
 """
 
 import argparse

@@ -6,6 +6,12 @@ into mixed (psi, kappa, r) weak forms with the reals L, p0, p_ext, solved
 by PETSc SNES.
 """
 
+import os as _os
+
+# forms/ is installed as fenics_membrane/forms; in a checkout it sits beside this package.
+if not _os.path.isdir(_os.path.join(__path__[0], "forms")):
+    __path__.append(_os.path.dirname(_os.path.abspath(__path__[0])))
+
 from .api import Branch, Result, branch, load_start, points_at, save_json, solve  # noqa: F401
 from .scene import InputError, Scene  # noqa: F401
 from .solver import ShapeSolver  # noqa: F401

@@ -33,7 +33,7 @@ from dolfinx import fem, mesh
 from mpi4py import MPI
 from petsc4py import PETSc
 
-import forms
+from . import forms
 
 from . import compat
 from .scene import Scene

@@ -40,7 +40,7 @@ from dolfinx import fem, mesh
 from mpi4py import MPI
 from petsc4py import PETSc
 
-from forms import second_variation as sv
+from .forms import second_variation as sv
 
 from . import compat
 

@@ -15,5 +15,6 @@ if not _os.path.isdir(_os.path.join(__path__[0], "forms")):
 from .api import Branch, Result, branch, load_start, points_at, save_json, solve  # noqa: F401
 from .scene import InputError, Scene  # noqa: F401
 from .solver import ShapeSolver  # noqa: F401
+from .tables import paper_tables  # noqa: F401
 
 __version__ = "0.1.0"

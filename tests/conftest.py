@@ -1,4 +1,3 @@
-import json
 import math
 import pathlib
 import sys
@@ -9,8 +8,10 @@ import pytest
 ROOT = pathlib.Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
-# The paper's tables, corrected (a copy of shared/reference/paper_tables.json).
-TABLES = {t["name"]: t for t in json.loads((ROOT / "tests/data/paper_tables.json").read_text())["tables"]}
+from fenics_membrane import paper_tables  # noqa: E402
+
+# The paper's tables, corrected (fenics_membrane/data/paper_tables.json).
+TABLES = paper_tables()
 
 
 def printed_tolerance(value):

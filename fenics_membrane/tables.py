@@ -1,0 +1,24 @@
+"""The paper's tables of p0 and p_ext, corrected for its printing errors, as package data.
+
+fenics_membrane/data/paper_tables.json holds the tables of the paper (Table 1 and the
+w-sweeps and w = 4 branches of Figs. 4-9), 3 significant digits as printed; its "about"
+field says what was corrected. The tests (tests/conftest.py) and every demo (demos/) read
+the tables through paper_tables().
+"""
+
+import json
+from importlib import resources
+from typing import Any, Dict
+
+_FILE = "data/paper_tables.json"
+
+
+def paper_tables() -> Dict[str, Dict[str, Any]]:
+    """Every table of the paper by name, e.g. paper_tables()["table1_elastic_oblate"]["p0"].
+
+    Each table is a dict with "name", "source", the fixed parameters of the scene ("w",
+    "c_kappa" or "Vhat"), the swept one as a list, and the lists "p0" and "p_ext".
+    A new dict is returned on every call, so callers may change it.
+    """
+    text = resources.files("fenics_membrane").joinpath(_FILE).read_text(encoding="utf-8")
+    return {t["name"]: t for t in json.loads(text)["tables"]}

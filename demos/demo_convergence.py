@@ -1,3 +1,12 @@
+# ---
+# jupyter:
+#   jupytext:
+#     text_representation:
+#       extension: .py
+#       format_name: light
+#       format_version: '1.5'
+# ---
+
 # # Mesh convergence of the multipliers
 #
 # The mixed P_k discretisation gives the tension p0 and the pressure p_ext with
@@ -11,13 +20,9 @@
 import argparse
 import math
 import pathlib
-import sys
 
-root = pathlib.Path(__file__).resolve().parent.parent
-sys.path.insert(0, str(root))  # run from a checkout, installed or not
-
-from fenics_membrane import Scene, solve  # noqa: E402
-from fenics_membrane import plotting  # noqa: E402
+from fenics_membrane import Scene, solve
+from fenics_membrane import plotting
 
 parser = argparse.ArgumentParser(description="observed orders of p0 and p_ext")
 parser.add_argument("--vhat", type=float, default=0.75)
@@ -51,7 +56,7 @@ for k, cells in cells_of.items():
 
 # Error against the number of unknowns, log-log, one line per degree.
 
-plt = plotting._pyplot()
+plt = plotting.pyplot()
 fig, ax = plt.subplots(figsize=(5.5, 4.2))
 for k, r in rows.items():
     ax.loglog([x[1] for x in r], [max(x[2], 1e-16) for x in r], "o-", label=f"P{k}")

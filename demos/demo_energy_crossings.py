@@ -1,3 +1,12 @@
+# ---
+# jupyter:
+#   jupytext:
+#     text_representation:
+#       extension: .py
+#       format_name: light
+#       format_version: '1.5'
+# ---
+
 # # Which shape has the lowest energy? Crossings of the w = 0 branches
 #
 # At rest the equilibria are the stationary points of the Helfrich energy
@@ -12,14 +21,10 @@
 
 import argparse
 import pathlib
-import sys
 
-root = pathlib.Path(__file__).resolve().parent.parent
-sys.path.insert(0, str(root))  # run from a checkout, installed or not
-
-from fenics_membrane import Scene, branch, guesses, plotting, solve  # noqa: E402
-from fenics_membrane.api import arclength  # noqa: E402
-from fenics_membrane.energy import crossings  # noqa: E402
+from fenics_membrane import Scene, branch, guesses, plotting, solve
+from fenics_membrane.api import arclength
+from fenics_membrane.energy import crossings
 
 parser = argparse.ArgumentParser(description="energy crossings of the w = 0 branches")
 parser.add_argument("--cells", type=int, default=48)
@@ -49,7 +54,7 @@ for piece in stoma.pieces():
 
 # The energies against Vhat, the stomatocyte's two parts joined at the fold.
 
-plt = plotting._pyplot()
+plt = plotting.pyplot()
 fig, ax = plt.subplots(figsize=(6, 4.2))
 for name, br in (("oblate", oblate), ("prolate", prolate), ("stomatocyte", stoma)):
     ax.plot(br.values("reduced_volume"), br.values("bending_energy"), "-", label=name)

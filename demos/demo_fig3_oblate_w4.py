@@ -1,3 +1,12 @@
+# ---
+# jupyter:
+#   jupytext:
+#     text_representation:
+#       extension: .py
+#       format_name: light
+#       format_version: '1.5'
+# ---
+
 # # Fig. 3 of the paper: the oblate-biconcave branch of a rotating vesicle (w = 4)
 #
 # This demo follows one branch from the sphere to where it stops being a surface.
@@ -12,12 +21,8 @@
 
 import argparse
 import pathlib
-import sys
 
-root = pathlib.Path(__file__).resolve().parent.parent
-sys.path.insert(0, str(root))  # run from a checkout, installed or not
-
-from fenics_membrane import Scene, branch, plotting  # noqa: E402
+from fenics_membrane import Scene, branch, plotting
 
 parser = argparse.ArgumentParser(description="Fig. 3: the oblate-biconcave branch at w = 4")
 parser.add_argument("--cells", type=int, default=256)

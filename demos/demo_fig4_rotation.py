@@ -1,3 +1,12 @@
+# ---
+# jupyter:
+#   jupytext:
+#     text_representation:
+#       extension: .py
+#       format_name: light
+#       format_version: '1.5'
+# ---
+
 # # Fig. 4 of the paper: a rotating disc-shaped vesicle
 #
 # This demo follows the oblate-biconcave ("disc") shape at reduced volume
@@ -13,16 +22,11 @@
 # strongly negative, and the shape flattens into a disc with thin boundary layers.
 
 import argparse
-import json
 import pathlib
-import sys
 
 import numpy as np
 
-root = pathlib.Path(__file__).resolve().parent.parent
-sys.path.insert(0, str(root))  # run from a checkout, installed or not
-
-from fenics_membrane import Scene, branch, plotting  # noqa: E402
+from fenics_membrane import Scene, branch, paper_tables, plotting
 
 parser = argparse.ArgumentParser(description="Fig. 4: the disc branch continued in w")
 parser.add_argument("--cells", type=int, default=64)
@@ -30,8 +34,7 @@ parser.add_argument("--degree", type=int, default=4)
 parser.add_argument("--out", default="results", help="folder for the figure")
 args = parser.parse_args()
 
-table = {t["name"]: t for t in json.loads(
-    (root / "tests/data/paper_tables.json").read_text())["tables"]}["fig4_disc_w_sweep"]
+table = paper_tables()["fig4_disc_w_sweep"]
 
 # First the shape at rest: the oblate branch from Vhat = 0.95 down to 0.51.
 
@@ -57,7 +60,7 @@ for w, p0, pe in zip(table["w"], table["p0"], table["p_ext"]):
 
 # The profiles at a few w, with equal axes.
 
-plt = plotting._pyplot()
+plt = plotting.pyplot()
 ax = plotting.plot_profiles([at[w] for w in (0, 8, 32, 128)], label="w")
 ax.set_title("Vhat = 0.51, disc branch under rotation")
 out = pathlib.Path(args.out)

@@ -1,3 +1,12 @@
+# ---
+# jupyter:
+#   jupytext:
+#     text_representation:
+#       extension: .py
+#       format_name: light
+#       format_version: '1.5'
+# ---
+
 # # Fig. 5 of the paper: the first dumbbell branch of a rotating vesicle (w = 4)
 #
 # This demo shows how a branch of rotating shapes is reached from a shape at rest:
@@ -11,17 +20,12 @@
 # and a closing neck would be reported.
 
 import argparse
-import json
 import pathlib
-import sys
 
 import numpy as np
 
-root = pathlib.Path(__file__).resolve().parent.parent
-sys.path.insert(0, str(root))  # run from a checkout, installed or not
-
-from fenics_membrane import Scene, branch, points_at  # noqa: E402
-from fenics_membrane import plotting  # noqa: E402
+from fenics_membrane import Scene, branch, paper_tables, points_at
+from fenics_membrane import plotting
 
 parser = argparse.ArgumentParser(description="Fig. 5: the first dumbbell branch at w = 4")
 parser.add_argument("--cells", type=int, default=256)
@@ -29,8 +33,7 @@ parser.add_argument("--degree", type=int, default=2)
 parser.add_argument("--out", default="results", help="folder for the figure")
 args = parser.parse_args()
 
-table = {t["name"]: t for t in json.loads(
-    (root / "tests/data/paper_tables.json").read_text())["tables"]}["fig5_dumbbell_I"]
+table = paper_tables()["fig5_dumbbell_I"]
 
 # The prolate branch at rest, from Vhat = 0.95 down to 0.48, then spun up.
 
@@ -58,7 +61,7 @@ for p, v, p0, pe in zip(points, table["Vhat"], table["p0"], table["p_ext"]):
 
 # The profiles in one panel, with equal axes.
 
-plt = plotting._pyplot()
+plt = plotting.pyplot()
 ax = plotting.plot_profiles(points)
 ax.set_title(f"first dumbbell branch, w = {table['w']}")
 out = pathlib.Path(args.out)

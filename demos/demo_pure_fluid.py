@@ -1,3 +1,12 @@
+# ---
+# jupyter:
+#   jupytext:
+#     text_representation:
+#       extension: .py
+#       format_name: light
+#       format_version: '1.5'
+# ---
+
 # # Table 1 of the paper: the pure fluid (c_kappa = 0) in rotation
 #
 # Without bending rigidity the membrane is a rotating drop held by its surface
@@ -16,16 +25,10 @@
 # Vhat = 0.4); a mesh graded toward the poles resolves them.
 
 import argparse
-import json
-import pathlib
-import sys
 
 import numpy as np
 
-root = pathlib.Path(__file__).resolve().parent.parent
-sys.path.insert(0, str(root))  # run from a checkout, installed or not
-
-from fenics_membrane import Scene, ShapeSolver, points_at  # noqa: E402
+from fenics_membrane import Scene, ShapeSolver, paper_tables, points_at
 
 parser = argparse.ArgumentParser(description="Table 1, pure fluid rows")
 parser.add_argument("--cells", type=int, default=128)
@@ -33,8 +36,7 @@ parser.add_argument("--degree", type=int, default=4)
 parser.add_argument("--grading", type=float, default=0.8)
 args = parser.parse_args()
 
-tables = {t["name"]: t for t in
-          json.loads((root / "tests/data/paper_tables.json").read_text())["tables"]}
+tables = paper_tables()
 
 # Each branch starts at Vhat = 0.95 from a spheroid and is continued through the
 # table's reduced volumes. The scene's terms leave the bending form out.

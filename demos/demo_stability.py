@@ -1,3 +1,12 @@
+# ---
+# jupyter:
+#   jupytext:
+#     text_representation:
+#       extension: .py
+#       format_name: light
+#       format_version: '1.5'
+# ---
+
 # # Which equilibria are stable?
 #
 # The paper ends on "Determining which of the computed equilibrium states are stable is an
@@ -8,7 +17,7 @@
 #
 # A free membrane conserves J and dissipates energy, so it settles in a local minimum of
 # $E_J = H + \frac12 J\cdot I^{-1} J$ at fixed area A, volume V and J
-# (../shared/notes/stability.md); a membrane driven at a given rate minimises
+# (fenics_membrane/stability.py); a membrane driven at a given rate minimises
 # $F_w = H - \frac{w^2}{2} I_{zz}$ at fixed A and V. Both have the paper's equilibria
 # as stationary points; their second variations differ by rank-one terms for m = 0, 1.
 # With $\phi = u(s)\cos m\theta$ the normal displacement and the project's signs,
@@ -24,14 +33,10 @@
 
 import argparse
 import pathlib
-import sys
 
-root = pathlib.Path(__file__).resolve().parent.parent
-sys.path.insert(0, str(root))  # run from a checkout, installed or not
-
-from fenics_membrane import Scene, api, branch, guesses, plotting, solve  # noqa: E402
-from fenics_membrane.deflation import discover  # noqa: E402
-from fenics_membrane.stability import attach, zero_crossing  # noqa: E402
+from fenics_membrane import Scene, api, branch, guesses, plotting, solve
+from fenics_membrane.deflation import discover
+from fenics_membrane.stability import attach, zero_crossing
 
 parser = argparse.ArgumentParser(description="stability of the paper's branches, m = 0..4")
 parser.add_argument("--cells", type=int, default=32)
@@ -140,7 +145,7 @@ if not args.quick:
 #
 # p0 against Vhat, solid where stable at fixed J, dashed where unstable.
 
-plt = plotting._pyplot()
+plt = plotting.pyplot()
 fig, ax = plt.subplots(figsize=(8, 5))
 for name, br in branches.items():
     if br.parameter != "reduced_volume":

@@ -1,3 +1,12 @@
+# ---
+# jupyter:
+#   jupytext:
+#     text_representation:
+#       extension: .py
+#       format_name: light
+#       format_version: '1.5'
+# ---
+
 # # Table 1 of the paper: oblate and prolate vesicles at rest
 #
 # This demo reproduces the elastic rows of Table 1 of Olshanskii's *Equilibrium
@@ -25,16 +34,11 @@
 # ## Implementation
 
 import argparse
-import json
 import pathlib
-import sys
 
 import numpy as np
 
-root = pathlib.Path(__file__).resolve().parent.parent
-sys.path.insert(0, str(root))  # run from a checkout, installed or not
-
-from fenics_membrane import Scene, plotting, points_at  # noqa: E402
+from fenics_membrane import Scene, paper_tables, plotting, points_at
 
 # The discretisation can be coarsened for a quick run (the tests do so).
 
@@ -44,10 +48,9 @@ parser.add_argument("--degree", type=int, default=2)
 parser.add_argument("--out", default="results", help="folder for the figure")
 args = parser.parse_args()
 
-# The paper's table, corrected for its printing errors, ships with the tests.
+# The paper's tables, corrected for its printing errors, ship with the package.
 
-tables = {t["name"]: t for t in
-          json.loads((root / "tests/data/paper_tables.json").read_text())["tables"]}
+tables = paper_tables()
 
 # A branch starts at Vhat = 0.95 from a spheroid of that reduced volume and walks
 # down to the table's values (they are equispaced; the printed 0.498 is 0.49833...).
@@ -76,9 +79,9 @@ for shape, (t, points) in rows.items():
 # The profiles, as in the paper's figures: z against r, mirrored about the axis,
 # with equal axes so that the shapes are not distorted.
 
-plt = plotting._pyplot()
+plt = plotting.pyplot()
 fig, axes = plt.subplots(1, 2, figsize=(12, 5), gridspec_kw={"width_ratios": [1.6, 1]})
-for ax, (shape, (t, points)) in zip(axes, rows.items()):
+for ax, (shape, (_, points)) in zip(axes, rows.items()):
     plotting.plot_profiles(points, ax=ax)
     ax.set_title(f"{shape}, w = 0")
 out = pathlib.Path(args.out)

@@ -1,3 +1,12 @@
+# ---
+# jupyter:
+#   jupytext:
+#     text_representation:
+#       extension: .py
+#       format_name: light
+#       format_version: '1.5'
+# ---
+
 # # Rotating shapes at w = 4: many solutions at one reduced volume (Figs. 7 and 8)
 #
 # The paper found its w = 4 branches by trying initial guesses. Here deflation does
@@ -10,23 +19,17 @@
 # Vhat = 0.614.
 
 import argparse
-import json
 import pathlib
-import sys
 
-root = pathlib.Path(__file__).resolve().parent.parent
-sys.path.insert(0, str(root))  # run from a checkout, installed or not
-
-from fenics_membrane import Scene, plotting, points_at  # noqa: E402
-from fenics_membrane.deflation import discover  # noqa: E402
+from fenics_membrane import Scene, paper_tables, plotting, points_at
+from fenics_membrane.deflation import discover
 
 parser = argparse.ArgumentParser(description="w = 4: deflation at Vhat = 0.85, Figs. 7 and 8")
 parser.add_argument("--cells", type=int, default=128)
 parser.add_argument("--degree", type=int, default=2)
 parser.add_argument("--out", default="results", help="folder for the figure")
 args = parser.parse_args()
-tables = {t["name"]: t for t in
-          json.loads((root / "tests/data/paper_tables.json").read_text())["tables"]}
+tables = paper_tables()
 
 scene = Scene(reduced_volume=0.85, w=4.0, cells=args.cells, degree=args.degree)
 found = discover(scene)
@@ -41,7 +44,7 @@ for r in found:
 # volume, so its Vhat sit 1e-4 to 5e-4 below the true ones, where our branch meets the
 # printed pair (tests/test_discover.py).
 
-plt = plotting._pyplot()
+plt = plotting.pyplot()
 fig, axes = plt.subplots(1, 2, figsize=(11, 5))
 for ax, name in zip(axes, ("fig7_sand_watch", "fig8_oblique_I")):
     t = tables[name]

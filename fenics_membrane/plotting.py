@@ -21,6 +21,11 @@ def _pyplot():
     return plt
 
 
+def pyplot():
+    """matplotlib.pyplot, switched to the Agg backend when there is no display (for scripts)."""
+    return _pyplot()
+
+
 def _has_display():
     import os
     return bool(os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY"))

@@ -1,4 +1,5 @@
 import math
+import os
 import pathlib
 import sys
 
@@ -7,6 +8,8 @@ import pytest
 
 ROOT = pathlib.Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
+# The demos, run as subprocesses, import the package from this checkout too.
+os.environ["PYTHONPATH"] = os.pathsep.join(filter(None, [str(ROOT), os.environ.get("PYTHONPATH")]))
 
 from fenics_membrane import paper_tables  # noqa: E402
 

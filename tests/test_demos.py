@@ -97,3 +97,20 @@ def test_demo_fig3_oblate_w4(tmp_path):
     crossing = float(next(r for r in rows if r[5] == "self-intersecting")[0])
     assert 0.39 <= crossing <= 0.41
     assert (tmp_path / "fig3_surface.png").stat().st_size > 10_000
+
+
+def test_demo_weak_form():
+    p = subprocess.run([sys.executable, str(ROOT / "demos/demo_weak_form.py"), "--cells", "32"],
+                       capture_output=True, text=True, timeout=600)
+    assert p.returncode == 0, p.stderr
+    norms = [float(line.split("=")[1]) for line in p.stdout.splitlines() if "|F| =" in line]
+    assert norms[-1] < 1e-10 and len(norms) <= 8  # Newton converged,
+    assert norms[-2] < norms[-3] ** 2  # quadratically (the last step is at round-off)
+    rows = {line.split()[0]: line.split()[1:] for line in p.stdout.splitlines()
+            if line.startswith(("p0 ", "p_ext "))}
+    t = TABLES["table1_elastic_oblate"]
+    i = t["Vhat"].index(0.75)
+    for key in ("p0", "p_ext"):
+        ours, package, paper = (float(x) for x in rows[key])
+        assert paper == t[key][i] and matches_printed(ours, paper)
+        assert abs(ours - package) < 1e-8 * abs(paper)  # the same forms as ShapeSolver

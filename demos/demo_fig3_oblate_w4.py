@@ -22,7 +22,7 @@
 import argparse
 import pathlib
 
-from fenics_membrane import Scene, branch, plotting
+from fenics_membrane import Result, Scene, branch, plotting
 
 parser = argparse.ArgumentParser(description="Fig. 3: the oblate-biconcave branch at w = 4")
 parser.add_argument("--cells", type=int, default=256)
@@ -37,7 +37,7 @@ br = branch(scene, "reduced_volume", 0.95, 0.38, 0.01, guess="oblate")
 # half of the profile. Zero on a convex shape, positive on a biconcave disc.
 
 
-def dimple(res):
+def dimple(res: Result) -> float:
     z = res.profile["z"]
     return z[0] - min(z[: len(z) // 2])
 

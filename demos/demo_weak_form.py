@@ -102,7 +102,8 @@ targets = [math.pi, A, V]
 # depend on p0 and p_ext).
 
 
-def compiled(a):
+def compiled(a: ufl.Form) -> "fem.Form":
+    """The dolfinx form of a UFL form, its derivatives expanded."""
     return compat.form(expand_derivatives(a))
 
 

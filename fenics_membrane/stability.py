@@ -12,7 +12,8 @@ m >= 2: u = beta = 0. mu stays free at the poles (the projection is tested with 
 P_k): with mu = 0 there too, m = 0 kept the breathing mode (lambda = 2 p0, which the
 volume constraint must remove): u = 1 plus a pole layer that cancels its volume, cheap
 because beta did not see u's slope in the pole cells (lambda = -12.05 at the sphere
-with p0 = -6, whose constrained spectrum starts at 48). The slope rows then have full rank: they are counted as constraints.
+with p0 = -6, whose constrained spectrum starts at 48). The slope rows then have full
+rank: they are counted as constraints.
 Border rows and columns, on the last rank after dolfinx's numbering:
 
     constraints (corner 0):  dA, dV (m = 0); M-orthogonality to the exact neutral modes

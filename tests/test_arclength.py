@@ -14,7 +14,7 @@ def stomatocyte():
     """An up-down asymmetric start (sphere - 0.2 S2 + 0.2 S3) gives the stomatocyte."""
     res = solve(SCENE, guesses.sphere_harmonics({2: -0.2, 3: 0.2}, SCENE.area))
     assert res.converged and abs(res.p0 - 2.5174316) < 1e-6
-    z, r = res.profile["z"], res.profile["r"]
+    z = res.profile["z"]
     assert z[-1] - z[0] < 0.2 * (max(z) - min(z))  # the inner pole sits low: a cup
     return res
 

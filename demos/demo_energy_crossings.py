@@ -46,6 +46,9 @@ stoma = arclength(scene.with_(reduced_volume=0.59), "reduced_volume", 0.59, 0.8,
 for fold in stoma.folds:
     print(fold["note"])
 
+# Where the energies of two branches are equal (energy.crossings interpolates their
+# difference by cubics), beside Seifert et al.'s values.
+
 print(f"oblate / prolate energies cross at Vhat = {crossings(oblate, prolate)[0]:.4f} "
       "(Seifert et al.: 0.652)")
 for piece in stoma.pieces():

@@ -36,6 +36,8 @@ parser.add_argument("--degree", type=int, default=4)
 parser.add_argument("--grading", type=float, default=0.8)
 args = parser.parse_args()
 
+# The paper's tables, corrected for its printing errors, ship with the package.
+
 tables = paper_tables()
 
 # Each branch starts at Vhat = 0.95 from a spheroid and is continued through the

@@ -31,6 +31,8 @@ parser.add_argument("--out", default="results", help="folder for the figure")
 args = parser.parse_args()
 tables = paper_tables()
 
+# The search: every solution deflation finds at Vhat = 0.85, with its energies.
+
 scene = Scene(reduced_volume=0.85, w=4.0, cells=args.cells, degree=args.degree)
 found = discover(scene)
 print(f"{len(found)} distinct solutions at w = 4, Vhat = 0.85:")
@@ -61,6 +63,9 @@ for ax, name in zip(axes, ("fig7_sand_watch", "fig8_oblique_I")):
         print(f"{v:6.3f} {p.p0:11.5f} {p0:7.4g} {p.p_ext:11.4f} {pe:7.4g} {neck:7.3f}")
     plotting.plot_profiles([p for p in points if p], ax=ax, layout="row")
     ax.set_title(t["source"].split(";")[0], fontsize="medium")
+
+# The figure: each branch's profiles in a row.
+
 out = pathlib.Path(args.out)
 out.mkdir(parents=True, exist_ok=True)
 for fname in plotting.save(fig, str(out / "w4_branches")):

@@ -11,7 +11,8 @@ multiplier of the area) and p_ext (pressure, the multiplier of the volume).
 Test functions: chi (psi slot), xi (kappa slot), eta (r slot).
 
 All equations are multiplied by r, so nothing divides by r = 0 at the poles.
-See ../shared/notes/formulation.md and the paper, eqs. (eq1)-(eq5).
+The whole weak form, built from these terms and solved, is demos/demo_weak_form.py;
+the paper writes the shape equation as its eqs. (eq1)-(eq5).
 """
 
 import math

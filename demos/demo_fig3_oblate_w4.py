@@ -1,3 +1,12 @@
+# ---
+# jupyter:
+#   jupytext:
+#     text_representation:
+#       extension: .py
+#       format_name: light
+#       format_version: '1.5'
+# ---
+
 # # Fig. 3 of the paper: the oblate-biconcave branch of a rotating vesicle (w = 4)
 #
 # This demo follows one branch from the sphere to where it stops being a surface.
@@ -12,12 +21,8 @@
 
 import argparse
 import pathlib
-import sys
 
-root = pathlib.Path(__file__).resolve().parent.parent
-sys.path.insert(0, str(root))  # run from a checkout, installed or not
-
-from fenics_membrane import Scene, branch, plotting  # noqa: E402
+from fenics_membrane import Result, Scene, branch, plotting
 
 parser = argparse.ArgumentParser(description="Fig. 3: the oblate-biconcave branch at w = 4")
 parser.add_argument("--cells", type=int, default=256)
@@ -32,7 +37,7 @@ br = branch(scene, "reduced_volume", 0.95, 0.38, 0.01, guess="oblate")
 # half of the profile. Zero on a convex shape, positive on a biconcave disc.
 
 
-def dimple(res):
+def dimple(res: Result) -> float:
     z = res.profile["z"]
     return z[0] - min(z[: len(z) // 2])
 

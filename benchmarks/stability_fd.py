@@ -62,8 +62,8 @@ for name, guess, w, vhat, fit in shapes:
             for fixed in ("w", "J") if w else ("w",):
                 q, fd = case.second_variation(m, coef, fixed)
                 u = case.set_u(m, coef)
-                fr = richardson(lambda e: lagrangian(case.P, u, m, e, case.reals, fixed,
-                                                     I0=case.I0), 2)
+                fr = richardson(lambda e, case=case, u=u, m=m, fixed=fixed: lagrangian(
+                    case.P, u, m, e, case.reals, fixed, I0=case.I0), 2)
                 print(f"{name:12s} {n:5d} {m:2d} {fixed:>5s} {q:18.12g} {fd:18.12g} "
                       f"{abs(q - fd) / abs(fd):9.1e} {fr:18.12g} {abs(q - fr) / abs(fr):9.1e}")
         print(f"{name:12s} {n:5d}: kappa of the fit against the solver's {case.kappa_misfit:.1e}, "

@@ -586,7 +586,7 @@ def _floats(text, name):
     try:
         vals = [float(x) for x in text.split(",") if x.strip()]
     except ValueError:
-        raise InputError(f"{name} wants comma-separated numbers, got {text!r}")
+        raise InputError(f"{name} wants comma-separated numbers, got {text!r}") from None
     if not vals or not all(math.isfinite(v) for v in vals):
         raise InputError(f"{name} wants finite numbers, got {text!r}")
     if len(vals) > 10000:

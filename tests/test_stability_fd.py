@@ -165,7 +165,7 @@ def test_fd_on_the_sphere():
                     (3, s**3, 3)):
         exact = ((l - 1) * (l + 2) * (l * (l + 1) - reals["p0"]) * (2 if m == 0 else 1)
                  * math.pi * np.sum(P.w * u**2 * s))
-        f = lambda e: lagrangian(P, u, m, e, reals)  # noqa: E731
+        f = lambda e, u=u, m=m: lagrangian(P, u, m, e, reals)  # noqa: E731
         q, q_real = taylor(f, 2), richardson(f, 2)
         assert abs(q - exact) < 1e-10 * abs(exact), (m, l, q, exact)
         assert abs(q_real - exact) < 1e-7 * abs(exact), (m, l, q_real, exact)
@@ -255,7 +255,7 @@ class Case:
         fd = {"area": lambda q: q["A"], "volume": lambda q: q["V"],
               "inertia": lambda q: q["I_zz_axis"], "centroid": lambda q: q["x_area"],
               "product": lambda q: q["I"][0, 2]}
-        return {name: (module[name], taylor(lambda e: fd[name](measures(P, u, m, e)), 1))
+        return {name: (module[name], taylor(lambda e, name=name: fd[name](measures(P, u, m, e)), 1))
                 for name in module if name in fd}
 
 

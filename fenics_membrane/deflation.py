@@ -19,7 +19,7 @@ from petsc4py import PETSc
 
 from . import api, guesses
 from .scene import Scene
-from .solver import ShapeSolver
+from .solver import ShapeSolver, lu_package
 
 
 class Deflation:
@@ -33,7 +33,7 @@ class Deflation:
         ksp.setType("preonly")
         pc = ksp.getPC()
         pc.setType("lu")
-        pc.setFactorSolverType(solver.snes.getKSP().getPC().getFactorSolverType())
+        pc.setFactorSolverType(lu_package(solver.comm))
 
     def factor(self, X, d):
         """1 / (1 - grad(M) . d / M) at X for the step d (1 when nothing is known)."""

@@ -11,7 +11,9 @@ dofs as numbered by dolfinx, and the last rank also owns the reals. The Jacobian
 The last two constraints have variants: p_ext - p0_ext in place of the volume (a
 given pressure), and w I - J in place of w - w0 (a given angular momentum, w unknown).
 
-is one AIJ matrix, filled from forms compiled once: dF/du by ufl.derivative, the
+is solved by Keller's bordering on the LU of the field block dF/du alone
+(fenics_membrane/bordering.py; -membrane_bordering full instead factors it as one AIJ
+matrix, self.J). Its blocks are filled from forms compiled once: dF/du by ufl.derivative, the
 columns dF/dtheta and the corner dg/dtheta by ufl.diff with respect to the
 wrapped Constants, the rows dg/du by ufl.derivative of the functionals.
 Strong conditions psi(0) = 0, r(0) = 0 are identity rows.
@@ -35,7 +37,7 @@ from petsc4py import PETSc
 
 import forms
 
-from . import compat
+from . import bordering, compat
 from .scene import Scene
 
 PSI, KAPPA, R = 0, 1, 2
@@ -51,12 +53,16 @@ RTOL, STOL, MAX_IT = 1e-12, 1e-16, 50
 
 
 def lu_package(comm):
-    """The direct solver: MUMPS (with partial pivoting) where present, else SuperLU_dist.
+    """The direct solver of the whole bordered matrix (-membrane_bordering full, and
+    the fallback of Keller's bordering): MUMPS (with partial pivoting) where present,
+    else SuperLU_dist.
 
     Measured on the bordered matrix (P2, one rank): at 16000 cells MUMPS takes 1.8 s per
-    factorisation with its default ordering and 0.7 s with AMD (ICNTL(7) = 0, our
-    default); PETSc's own LU 0.14 s, but it does not pivot and met a zero pivot at 64000
-    cells. For very large meshes the Schur-complement fieldsplit (see README) is faster.
+    factorisation with its default ordering and 0.7 s with AMD; PETSc's own LU 0.14 s,
+    but it does not pivot and met a zero pivot at 64000 cells. At 1e5 cells QAMD
+    (ICNTL(7) = 6, our default) takes 2.0 s per Newton iteration against AMD's 20.8
+    (issue 13). The default path, Keller's bordering (fenics_membrane/bordering.py),
+    factors only the field block.
     """
     for pkg in ("mumps", "superlu_dist"):
         if PETSc.Sys.hasExternalPackage(pkg):
@@ -73,6 +79,11 @@ ATOL = 1e-11
 # 1/h, so the norm of their round-off grows as n^1.5 with the number of unknowns n (at
 # 16000 P2 cells, 1e-10: Newton's line search then fails above the floor).
 ROUNDOFF = 2e-16
+# A residual below the floor (or below rtol times the first) ends Newton only after a step
+# smaller than STEP_RTOL relative to the unknowns: the error after a Newton step is of the
+# order of the step squared (at 1e5 P2 cells the floor alone stopped one iteration early,
+# p0 3.8e-10 off; issue 13).
+STEP_RTOL = 1e-7
 
 
 def _reason_name(reason):
@@ -217,47 +228,88 @@ class ShapeSolver:
         # Rows replaced by a unit entry: (row, column) local pairs.
         self._unit_rows = list(zip(self.bc_local, self.bc_local))
 
-        # The field Jacobian's sparsity, with NR more columns for the reals per row.
+        self._bc_global = (self.first + self.bc_local).astype(PETSc.IntType)
+
+        # The field block A00, as dolfinx assembles it, the strong-condition rows made unit
+        # rows in place (its pattern kept, so the LU's analysis is done once).
         self.A00 = fem.petsc.create_matrix(self.J_form)
-        fem.petsc.assemble_matrix(self.A00, self.J_form)
-        self.A00.assemble()
+        self.A00.setOption(PETSc.Mat.Option.KEEP_NONZERO_PATTERN, True)
+        self._border = bordering.Border(comm, self.n_owned, NR, self.is_last)
+        self.X = PETSc.Vec().createMPI((self.n_local, self.n_global), comm=comm)
+        self.Fvec = self.X.duplicate()
+        self._b = fem.petsc.create_vector(self.F_form)
+        self._J = None  # the whole bordered AIJ matrix, built on first use (see J)
+
+    @property
+    def J(self):
+        """The bordered Jacobian as one AIJ matrix (the full-LU path, deflation, tests).
+
+        Only structural nonzeros are stored: the field block's pattern, and of the border
+        the entries that are nonzero at a random state (explicit zeros of the dense
+        border rows made MUMPS's analysis quadratic, issue 13).
+        """
+        if self._J is None:
+            self._build_full()
+        return self._J
+
+    def _border_pattern(self):
+        """Rows of the border columns and columns of the border rows that are nonzero at
+        a random state: the structural pattern (a zero there is a coincidence)."""
+        saved = self.u.x.array.copy(), [k.value.copy() for k in self._real_consts]
+        rng = np.random.default_rng(7)
+        self.u.x.array[:] = rng.uniform(0.5, 1.5, len(self.u.x.array))
+        for k in self._real_consts:
+            k.value = rng.uniform(0.5, 1.5)
+        cols = np.zeros((self.n_owned, NR), bool)
+        for j, f in enumerate(self.F_cols):
+            if f is not None:
+                cols[:, j] = self._assemble_owned(f) != 0
+        cols[self.bc_local] = False
+        rows = [np.flatnonzero(self._assemble_owned(f) != 0) if f is not None
+                else np.zeros(0, int) for f in self.g_rows]
+        self.u.x.array[:] = saved[0]
+        for k, v in zip(self._real_consts, saved[1]):
+            k.value = v
+        return cols, rows
+
+    def _build_full(self):
+        comm = self.comm
+        cmask, self._row_pattern = self._border_pattern()
+        self._assemble_field_block()
         ai, aj, _ = self.A00.getValuesCSR()
-        counts = np.diff(ai)
-        rows_of = np.repeat(np.arange(self.n_owned), counts)
-        self._pos_a = np.arange(len(aj)) + NR * rows_of
-        ptr = (ai + NR * np.arange(self.n_owned + 1)).astype(PETSc.IntType)
-        self._pos_c = ptr[1:, None] - NR + np.arange(NR)[None, :]  # (n_owned, NR)
+        nfield = np.diff(ai)
+        counts = nfield + cmask.sum(axis=1)
+        ptr = np.concatenate([[0], np.cumsum(counts)]).astype(PETSc.IntType)
+        shift = ptr[:-1] - ai[:-1]
+        self._pos_a = np.arange(len(aj)) + np.repeat(shift, nfield)
+        ri, rj = np.nonzero(cmask)  # row-major: within a row by real index
+        within = np.arange(len(ri)) - np.repeat(np.cumsum(cmask.sum(axis=1)) - cmask.sum(axis=1),
+                                                cmask.sum(axis=1))
+        self._pos_c = (ptr[ri] + nfield[ri] + within, ri, rj)
         cols = np.empty(ptr[-1], dtype=PETSc.IntType)
         cols[self._pos_a] = aj
-        cols[self._pos_c] = self.real_rows[None, :]
+        cols[self._pos_c[0]] = self.real_rows[rj]
         self._cols = cols
         # setValuesCSR fills the rank's rows from its first; on the last rank the real
         # rows follow, empty here (they are set by setValues from every rank).
         self._csr_ptr = np.concatenate([ptr, np.full(NR if self.is_last else 0, ptr[-1])]
                                        ).astype(PETSc.IntType)
         self._vals = np.zeros(len(cols), dtype=PETSc.ScalarType)
-        # Replaced rows (the strong conditions and r(1) = 0) become unit rows.
-        self._unit_span = [np.arange(ptr[i], ptr[i + 1]) for i, _ in self._unit_rows]
-        self._unit_pos = [ptr[i] + np.flatnonzero(cols[ptr[i]:ptr[i + 1]] == self.first + j)[0]
-                          for i, j in self._unit_rows]
 
         lo, hi = self.first, self.first + self.n_local
-        ncols = np.diff(ptr)
-        d_nnz = np.add.reduceat(((cols >= lo) & (cols < hi)).astype(PETSc.IntType), ptr[:-1]) \
-            if len(cols) else np.zeros(0, PETSc.IntType)
-        d_nnz = np.asarray(d_nnz, dtype=PETSc.IntType)[: self.n_owned]
-        o_nnz = (ncols - d_nnz).astype(PETSc.IntType)
+        inside = ((cols >= lo) & (cols < hi)).astype(PETSc.IntType)
+        d_nnz = np.add.reduceat(inside, ptr[:-1]) if len(cols) else np.zeros(0, PETSc.IntType)
+        d_nnz = np.where(counts > 0, d_nnz, 0).astype(PETSc.IntType)[: self.n_owned]
+        o_nnz = (counts - d_nnz).astype(PETSc.IntType)
         if self.is_last:
             d_nnz = np.concatenate([d_nnz, np.full(NR, self.n_local, PETSc.IntType)])
             o_nnz = np.concatenate([o_nnz, np.full(NR, self.n_global - self.n_local,
                                                    PETSc.IntType)])
-        self.J = PETSc.Mat().createAIJ(((self.n_local, self.n_global), (self.n_local, self.n_global)),
-                                       nnz=(d_nnz, o_nnz), comm=comm)
-        self.J.setOption(PETSc.Mat.Option.NEW_NONZERO_ALLOCATION_ERR, False)
-        self.J.setUp()
-        self.X = self.J.createVecRight()
-        self.Fvec = self.J.createVecLeft()
-        self._b = fem.petsc.create_vector(self.F_form)
+        J = PETSc.Mat().createAIJ(((self.n_local, self.n_global), (self.n_local, self.n_global)),
+                                  nnz=(d_nnz, o_nnz), comm=comm)
+        J.setOption(PETSc.Mat.Option.NEW_NONZERO_ALLOCATION_ERR, False)
+        J.setUp()
+        self._J = J
 
     # -- state ------------------------------------------------------------------------
 
@@ -377,20 +429,32 @@ class ShapeSolver:
     def _scalar(self, f):
         return 0.0 if f is None else self.comm.allreduce(fem.assemble_scalar(f), op=MPI.SUM)
 
+    def _scalars(self, fs):
+        """Several functionals at once: one allreduce for all of them."""
+        local = np.array([0.0 if f is None else fem.assemble_scalar(f) for f in fs])
+        return self.comm.allreduce(local, op=MPI.SUM) if self.comm.size > 1 else local
+
     def _constraints(self, rows=False):
         """The values g (at the unit scale) and, with rows, their derivative rows.
 
         Returns g, or (g, rows of dg/du on the owned dofs, corner dg/dtheta).
         """
         u = self.unit
-        funcs = np.array([self._scalar(f) for f in self.g_forms])
+        # the volume's and the inertia's functional, row and corner only where the
+        # variant uses them (they are replaced below otherwise): fewer passes
+        need = [True, True, u.p_ext is None, u.angular_momentum is not None]
+        gf = [f if n else None for f, n in zip(self.g_forms, need)]
+        flat = [f if n else None for row, n in zip(self.g_corner, need) for f in row] if rows else []
+        both = self._scalars(gf + flat)
+        funcs = both[: len(self.g_forms)]
         L, p0, p_ext, w, lam = (float(k.value) for k in self._real_consts)
         g = np.append(funcs - [math.pi, u.area, u.volume, 0.0], lam)
         if rows:
-            drow = np.array([self._assemble_owned(f) for f in self.g_rows]
+            drow = np.array([self._assemble_owned(f) if n and f is not None
+                             else np.zeros(self.n_owned) for f, n in zip(self.g_rows, need)]
                             + [np.zeros(self.n_owned)])
-            corner = np.array([[self._scalar(f) for f in row] for row in self.g_corner]
-                              + [[0, 0, 0, 0, 1]], dtype=float)
+            corner = np.vstack([both[len(self.g_forms):].reshape(len(self.g_corner), NR),
+                                [[0, 0, 0, 0, 1]]])
         arc = self.arclength
         if u.p_ext is not None:  # a given pressure in place of the volume
             g[2] = p_ext - u.p_ext
@@ -466,62 +530,150 @@ class ShapeSolver:
         if self.is_last:
             f[self.n_owned:] = g
 
-    def _jacobian(self, snes, X, J, P):
-        self._set_from(X)
+    def _assemble_field_block(self):
         self.A00.zeroEntries()
         fem.petsc.assemble_matrix(self.A00, self.J_form)
         self.A00.assemble()
+        self.A00.zeroRows(self._bc_global, diag=1.0)
+
+    def _assemble_border(self):
+        """A00 (unit rows for the strong conditions) and the border B, C, D."""
+        self._assemble_field_block()
+        bd = self._border
+        for j, f in enumerate(self.F_cols):
+            bd.B[j] = 0.0 if f is None else self._assemble_owned(f)
+        bd.B[:, self.bc_local] = 0.0
+        _, bd.C[:], bd.D[:] = self._constraints(rows=True)
+
+    def _fill_full(self, P):
+        """Copy A00 and the border into the bordered AIJ matrix P (= self.J)."""
+        bd = self._border
         vals = self._vals
         vals[self._pos_a] = self.A00.getValuesCSR()[2]
-        for j, f in enumerate(self.F_cols):
-            vals[self._pos_c[:, j]] = 0.0 if f is None else self._assemble_owned(f)
-        for span, pos in zip(self._unit_span, self._unit_pos):
-            vals[span] = 0.0
-            vals[pos] = 1.0
+        pos, ri, rj = self._pos_c
+        vals[pos] = bd.B[rj, ri]
         P.setValuesCSR(self._csr_ptr, self._cols, vals, addv=PETSc.InsertMode.INSERT)
-        _, rows, corner = self._constraints(rows=True)
-        P.setValues(self.real_rows, self.owned_cols, rows, addv=PETSc.InsertMode.INSERT)
+        for i in range(NR):
+            cols = (self._row_pattern[i] if i < len(self._row_pattern) else np.zeros(0, int))
+            if i == REALS.index("lam") and self.arclength:
+                cols = np.arange(self.n_owned)
+            if len(cols):
+                P.setValues(self.real_rows[i:i + 1], self.owned_cols[cols], bd.C[i, cols],
+                            addv=PETSc.InsertMode.INSERT)
         if self.is_last:
-            P.setValues(self.real_rows, self.real_rows, corner, addv=PETSc.InsertMode.INSERT)
+            P.setValues(self.real_rows, self.real_rows, bd.D, addv=PETSc.InsertMode.INSERT)
         P.assemble()
+
+    def _jacobian(self, snes, X, J, P):
+        self._set_from(X)
+        self._assemble_border()
+        if P.getType() == "python":  # the bordered shell: Keller's bordering factors A00
+            self._keller.stale = True
+            self._full_stale = True
+            P.assemble()
+        else:
+            self._fill_full(P)
         if J != P:
             J.assemble()
+
+    def _full_solve(self, F, Y):
+        """The bordered step by the LU of the whole bordered matrix (the fallback)."""
+        if self._full_ksp is None:
+            ksp = self._full_ksp = PETSc.KSP().create(self.comm)
+            ksp.setType("preonly")
+            ksp.getPC().setType("lu")
+            ksp.getPC().setFactorSolverType(lu_package(self.comm))
+        if self._full_stale:
+            self._fill_full(self.J)
+            self._full_ksp.setOperators(self.J)
+            self._full_stale = False
+        self._full_ksp.solve(F, Y)
 
     # -- SNES -------------------------------------------------------------------------
 
     def _build_snes(self):
         opts = PETSc.Options()
         self._scaled_atol = not opts.hasName(self.prefix + "snes_atol")
+        # -membrane_bordering keller (default): Keller's bordering on the field block's LU;
+        # full: the LU of the whole bordered matrix (the former default, for comparison).
+        self.bordering = opts.getString(self.prefix + "membrane_bordering", "keller")
+        if self.bordering not in ("keller", "full"):
+            raise ValueError(f"-membrane_bordering {self.bordering}: use keller or full")
         snes = self.snes = PETSc.SNES().create(self.comm)
         snes.setOptionsPrefix(self.prefix)
         snes.setType("newtonls")
         # newtonls: its default line search is bt (backtracking)
         snes.setTolerances(rtol=RTOL, atol=ATOL, stol=STOL, max_it=MAX_IT)
+        snes.setConvergenceTest(self._converged)
+        self._floor = 0.0
         ksp = snes.getKSP()
         ksp.setType("preonly")
         pc = ksp.getPC()
-        pc.setType("lu")
         pkg = lu_package(self.comm)
-        pc.setFactorSolverType(pkg)
-        if pkg == "petsc":
-            # no pivoting in PETSc's LU: reorder away the zero diagonal of the reals' block
-            pc.setFactorOrdering("nd", nzdiag=1e-12)
-        elif pkg == "mumps":
-            # AMD ordering (2.7x faster here than the default), and more workspace: with
-            # pivoting on the four dense rows MUMPS underestimates it (at 64000 cells on
-            # two ranks the factorisation failed with the default 20%)
-            for key, val in (("mat_mumps_icntl_7", 0), ("mat_mumps_icntl_14", 100)):
-                if not opts.hasName(self.prefix + key):
-                    opts[self.prefix + key] = val
+        self._full_ksp, self._full_stale = None, True
+        if self.bordering == "keller":
+            shell = bordering.BorderedShell(self.A00, self._border)
+            self._M = PETSc.Mat().createPython(
+                ((self.n_local, self.n_global), (self.n_local, self.n_global)), shell, comm=self.comm)
+            self._M.setUp()
+            packages = bordering.field_packages()
+            self._keller = bordering.KellerPC(
+                self.A00, self._border,
+                lambda level: bordering.field_ksp(
+                    self.A00, self.comm, self.prefix + ("field_", "field_pivoting_")[level],
+                    packages[level]),
+                len(packages), shell.mult, self._full_solve)
+            pc.setType("python")
+            pc.setPythonContext(self._keller)
+            snes.setJacobian(self._jacobian, self._M)
+        else:
+            pc.setType("lu")
+            pc.setFactorSolverType(pkg)
+            if pkg == "petsc":
+                # no pivoting in PETSc's LU: reorder away the zero diagonal of the reals' block
+                pc.setFactorOrdering("nd", nzdiag=1e-12)
+            elif pkg == "mumps":
+                # QAMD ordering (ICNTL(7) = 6; AMD degrades to N^2 on the dense border rows,
+                # issue 13), and more workspace: with pivoting on the dense rows MUMPS
+                # underestimates it (at 64000 cells on two ranks the factorisation failed
+                # with the default 20%)
+                for key, val in (("mat_mumps_icntl_7", 6), ("mat_mumps_icntl_14", 100)):
+                    if not opts.hasName(self.prefix + key):
+                        opts[self.prefix + key] = val
+            snes.setJacobian(self._jacobian, self.J)
         snes.setFunction(self._residual, self.Fvec)
-        snes.setJacobian(self._jacobian, self.J)
         snes.setFromOptions()
-        # The two blocks, named for -pc_type fieldsplit (ignored by other preconditioners):
-        # "u", the fields, and "reals", the four reals on the last rank.
-        mine = np.arange(self.first, self.first + self.n_owned, dtype=PETSc.IntType)
-        reals = self.real_rows if self.is_last else np.zeros(0, PETSc.IntType)
-        pc.setFieldSplitIS(("u", PETSc.IS().createGeneral(mine, comm=self.comm)),
-                           ("reals", PETSc.IS().createGeneral(reals, comm=self.comm)))
+        if self.bordering == "full":
+            # The two blocks, named for -pc_type fieldsplit (ignored by other
+            # preconditioners): "u", the fields, and "reals", the reals on the last rank.
+            mine = np.arange(self.first, self.first + self.n_owned, dtype=PETSc.IntType)
+            reals = self.real_rows if self.is_last else np.zeros(0, PETSc.IntType)
+            pc.setFieldSplitIS(("u", PETSc.IS().createGeneral(mine, comm=self.comm)),
+                               ("reals", PETSc.IS().createGeneral(reals, comm=self.comm)))
+
+    def _converged(self, snes, it, norms):
+        """SNES's default test, except that a residual at the round-off floor (or rtol)
+        only ends Newton once the last step was small (STEP_RTOL relative): on a large
+        mesh the floor is reached while the unknowns are still 1e-10 off (issue 13)."""
+        xnorm, snorm, fnorm = norms
+        rtol, atol, stol, _ = snes.getTolerances()
+        C = PETSc.SNES.ConvergedReason
+        if it == 0:
+            self._f0 = fnorm
+        if not math.isfinite(fnorm):
+            return C.DIVERGED_FNORM_NAN
+        if fnorm < atol:
+            return C.CONVERGED_FNORM_ABS
+        if it == 0:
+            return C.ITERATING
+        small_step = snorm <= STEP_RTOL * xnorm
+        if fnorm <= rtol * self._f0 and small_step:
+            return C.CONVERGED_FNORM_RELATIVE
+        if fnorm < self._floor and small_step:
+            return C.CONVERGED_FNORM_ABS
+        if snorm < stol * xnorm:
+            return C.CONVERGED_SNORM_RELATIVE
+        return C.ITERATING
 
     def solve(self):
         """Newton from the current state. Returns (converged, reason, iterations, seconds)."""
@@ -529,8 +681,8 @@ class ShapeSolver:
         if self._scaled_atol:
             L, p0, p_ext, w, _ = (abs(float(k.value)) for k in self._real_consts)
             scale = max(1.0, p0, p_ext, self.unit.rho * w**2, self.unit.c_kappa)
-            floor = ROUNDOFF * self.n_global**1.5
-            self.snes.setTolerances(atol=max(ATOL, floor) * scale)
+            self.snes.setTolerances(atol=ATOL * scale)
+            self._floor = ROUNDOFF * self.n_global**1.5 * scale
         self.comm.Barrier()
         t0 = time.perf_counter()
         self.snes.solve(None, self.X)

@@ -175,6 +175,10 @@ class KellerPC:
             if not bd.comm.allreduce(bool(np.any(bd.B[j])), op=MPI.LOR):
                 continue  # a zero column (lam outside continuation, w at a given w)
             self.Z[j] = self._solve_a(bd.B[j])
+        self.stale = False
+        if not bd.comm.allreduce(self.ok, op=MPI.LAND):
+            self.ok = False
+            return
         S = bd.D - bd.comm.allreduce(bd.C @ self.Z.T, op=MPI.SUM)
         # ||M|| (infinity norm, bounded above by the blocks' norms) for the backward error
         real_rows = bd.comm.allreduce(np.abs(bd.C).sum(axis=1), op=MPI.SUM) + np.abs(bd.D).sum(axis=1)

@@ -162,8 +162,10 @@ if MPI.COMM_WORLD.rank == 0:
 def cost_growth(cells):
     rows = []
     for ranks in (1, 2):
-        # two ranks stop at 64000 cells: at 100000 the factorisation crashed (signal 11)
-        these = cells if ranks == 1 else [c for c in cells if c <= 64000]
+        # (two ranks stopped at 64000 cells while the whole bordered matrix was factored:
+        # at 100000 MUMPS's analysis crashed with signal 11; Keller's bordering factors
+        # the field block redundantly, benchmarks/cost.py)
+        these = cells
         cmd = [sys.executable, "-c", COST_SCRIPT.format(root=str(ROOT), cells=these)]
         if ranks > 1:
             cmd = ["mpirun", "-n", str(ranks), "--allow-run-as-root", "--oversubscribe"] + cmd

@@ -1,5 +1,10 @@
 import sys
 
-from .cli import main
+from . import startup
+
+startup.init_mpi()  # noqa: E402  (before anything imports mpi4py)
+startup.import_fenics()
+
+from .cli import main  # noqa: E402
 
 sys.exit(main())

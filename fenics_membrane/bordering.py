@@ -228,7 +228,8 @@ class KellerPC:
         g = bd.reals_of(F)
         x, y = self._block_solve(f, g)
         self._put(X, x, y)
-        # one step of iterative refinement with the residual of M
+        # one step of iterative refinement with the residual of M (block elimination is
+        # not backward stable by itself: 3e-10 measured at 16000 P2 cells, 7e-17 after)
         R = F.duplicate()
         self.mult(None, X, R)
         R.aypx(-1.0, F)

@@ -275,6 +275,10 @@ class ShapeSolver:
     def _build_full(self):
         comm = self.comm
         cmask, self._row_pattern = self._border_pattern()
+        if PETSc.Options().getBool(self.prefix + "membrane_dense_border", False):
+            # the former layout, every border entry stored (for benchmarks/cost.py)
+            cmask[:] = True
+            self._row_pattern = [np.arange(self.n_owned)] * len(self._row_pattern)
         self._assemble_field_block()
         ai, aj, _ = self.A00.getValuesCSR()
         nfield = np.diff(ai)
@@ -580,9 +584,12 @@ class ShapeSolver:
         """The bordered step by the LU of the whole bordered matrix (the fallback)."""
         if self._full_ksp is None:
             ksp = self._full_ksp = PETSc.KSP().create(self.comm)
+            ksp.setOptionsPrefix(self.prefix + "membrane_full_")
             ksp.setType("preonly")
             ksp.getPC().setType("lu")
             ksp.getPC().setFactorSolverType(lu_package(self.comm))
+            self._mumps_defaults(self.prefix + "membrane_full_")
+            ksp.setFromOptions()
         if self._full_stale:
             self._fill_full(self.J)
             self._full_ksp.setOperators(self.J)
@@ -633,13 +640,7 @@ class ShapeSolver:
                 # no pivoting in PETSc's LU: reorder away the zero diagonal of the reals' block
                 pc.setFactorOrdering("nd", nzdiag=1e-12)
             elif pkg == "mumps":
-                # QAMD ordering (ICNTL(7) = 6; AMD degrades to N^2 on the dense border rows,
-                # issue 13), and more workspace: with pivoting on the dense rows MUMPS
-                # underestimates it (at 64000 cells on two ranks the factorisation failed
-                # with the default 20%)
-                for key, val in (("mat_mumps_icntl_7", 6), ("mat_mumps_icntl_14", 100)):
-                    if not opts.hasName(self.prefix + key):
-                        opts[self.prefix + key] = val
+                self._mumps_defaults(self.prefix)
             snes.setJacobian(self._jacobian, self.J)
         snes.setFunction(self._residual, self.Fvec)
         snes.setFromOptions()
@@ -650,6 +651,17 @@ class ShapeSolver:
             reals = self.real_rows if self.is_last else np.zeros(0, PETSc.IntType)
             pc.setFieldSplitIS(("u", PETSc.IS().createGeneral(mine, comm=self.comm)),
                                ("reals", PETSc.IS().createGeneral(reals, comm=self.comm)))
+
+    @staticmethod
+    def _mumps_defaults(prefix):
+        """MUMPS on the whole bordered matrix: QAMD ordering (ICNTL(7) = 6; AMD degrades
+        to N^2 on the dense border rows, issue 13), and more workspace: with pivoting on
+        the dense rows MUMPS underestimates it (at 64000 cells on two ranks the
+        factorisation failed with the default 20%)."""
+        opts = PETSc.Options()
+        for key, val in (("mat_mumps_icntl_7", 6), ("mat_mumps_icntl_14", 100)):
+            if not opts.hasName(prefix + key):
+                opts[prefix + key] = val
 
     def _converged(self, snes, it, norms):
         """SNES's default test, except that a residual at the round-off floor (or rtol)

@@ -66,7 +66,7 @@ def worker(args):
             opts.delValue(k)
         keller = getattr(s, "_keller", None)
         rows.append(dict(job, ranks=comm.size, converged=ok, reason=reason, iterations=its,
-                         cpu_per_iteration=min(cpus), wall=min(walls),
+                         cpu_per_iteration=min(cpus), cpu_per_iteration_first=cpus[0], wall=min(walls),
                          wall_median=statistics.median(walls), setup_wall=t_setup,
                          p0=s.reals["p0"], p_ext=s.reals["p_ext"], unknowns=s.n_global,
                          fallbacks=keller.fallbacks if keller else None,
@@ -140,14 +140,19 @@ def main():
     for m in ("keller", "full", "former"):
         if m in side_rows:
             x = side_rows[m]
-            print(f"  {m:7s} {x['cpu_per_iteration']:8.3f} s/iteration, {x['iterations']} "
-                  f"iterations, p0 = {x['p0']!r}, {x['reason']}")
+            print(f"  {m:7s} {x['cpu_per_iteration_first']:8.3f} s/iteration on a new solver "
+                  f"(its first solve: with the LU's analysis), {x['cpu_per_iteration']:7.3f} on "
+                  f"the second, {x['iterations']} iterations, p0 = {x['p0']!r}, {x['reason']}")
     if {"keller", "full", "former"} <= set(side_rows):
         k, f, o = (side_rows[m] for m in ("keller", "full", "former"))
         summary["speedup_vs_former"] = o["cpu_per_iteration"] / k["cpu_per_iteration"]
+        summary["speedup_vs_former_first_solve"] = (o["cpu_per_iteration_first"]
+                                                    / k["cpu_per_iteration_first"])
         summary["p0_keller_minus_full"] = k["p0"] - f["p0"]
         summary["p0_keller_minus_former"] = k["p0"] - o["p0"]
-        print(f"  keller is {summary['speedup_vs_former']:.1f}x faster than the former default; "
+        print(f"  keller is {summary['speedup_vs_former_first_solve']:.1f}x faster than the "
+              f"former default on a new solver, {summary['speedup_vs_former']:.1f}x on the second "
+              f"solve; "
               f"p0 keller - full = {summary['p0_keller_minus_full']:.1e}, "
               f"keller - former = {summary['p0_keller_minus_former']:.1e}")
     print("\nwall seconds of a whole solve (median of 7), 1 and 2 ranks:")

@@ -26,7 +26,7 @@ t = [("start", time.perf_counter())]
 def mark(name): t.append((name, time.perf_counter()))
 sys.path.insert(0, {root!r})
 import numpy; mark("numpy")
-from fenics_membrane import startup; mark("fenics_membrane.startup")
+import fenics_membrane.startup as startup; mark("fenics_membrane.startup")
 startup.init_mpi(); mark("MPI_Init (mpi4py.MPI)")
 startup.import_fenics(); mark("ufl, ffcx")
 import petsc4py.PETSc; mark("petsc4py.PETSc")

@@ -6,8 +6,25 @@ into mixed (psi, kappa, r) weak forms with the reals L, p0, p_ext, solved
 by PETSc SNES.
 """
 
-from .api import Branch, Result, branch, load_start, points_at, save_json, solve  # noqa: F401
-from .scene import InputError, Scene  # noqa: F401
-from .solver import ShapeSolver  # noqa: F401
+# The public names are imported on first use (PEP 562), so that `python3 -m
+# fenics_membrane` can initialise MPI and import ufl its own faster way first
+# (fenics_membrane/startup.py) before anything imports them.
+_LAZY = {"Branch": "api", "Result": "api", "branch": "api", "load_start": "api",
+         "points_at": "api", "save_json": "api", "solve": "api",
+         "InputError": "scene", "Scene": "scene", "ShapeSolver": "solver"}
 
 __version__ = "0.1.0"
+__all__ = list(_LAZY)
+
+
+def __getattr__(name):
+    if name in _LAZY:
+        import importlib
+        value = getattr(importlib.import_module(f".{_LAZY[name]}", __name__), name)
+        globals()[name] = value
+        return value
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
+
+def __dir__():
+    return sorted(list(globals()) + list(_LAZY))

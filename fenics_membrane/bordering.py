@@ -171,24 +171,29 @@ class KellerPC:
         except PETSc.Error:
             self.ok = False
         self.Z = np.zeros((bd.nr, bd.n))
+        nonzero = bd.comm.allreduce(np.array([float(np.any(b)) for b in bd.B]), op=MPI.SUM)
         for j in range(bd.nr):
-            if not bd.comm.allreduce(bool(np.any(bd.B[j])), op=MPI.LOR):
-                continue  # a zero column (lam outside continuation, w at a given w)
-            self.Z[j] = self._solve_a(bd.B[j])
+            if nonzero[j]:  # not a zero column (lam outside continuation, w at a given w)
+                self.Z[j] = self._solve_a(bd.B[j])
         self.stale = False
-        if not bd.comm.allreduce(self.ok, op=MPI.LAND):
+        # one reduction for the failure flags, C Z and the real rows' norms, one for the
+        # border columns' norm (the collectives dominate on two ranks at small sizes)
+        nr = bd.nr
+        with np.errstate(invalid="ignore", over="ignore"):  # Z is garbage if a solve failed
+            CZ = (bd.C @ self.Z.T).ravel()
+        tot = bd.comm.allreduce(np.concatenate([[0.0 if self.ok else 1.0], CZ,
+                                                np.abs(bd.C).sum(axis=1)]), op=MPI.SUM)
+        if tot[0] > 0:
             self.ok = False
             return
-        S = bd.D - bd.comm.allreduce(bd.C @ self.Z.T, op=MPI.SUM)
+        S = bd.D - tot[1:1 + nr * nr].reshape(nr, nr)
         # ||M|| (infinity norm, bounded above by the blocks' norms) for the backward error
-        real_rows = bd.comm.allreduce(np.abs(bd.C).sum(axis=1), op=MPI.SUM) + np.abs(bd.D).sum(axis=1)
+        real_rows = tot[1 + nr * nr:] + np.abs(bd.D).sum(axis=1)
         field = self.A.norm(PETSc.NormType.INFINITY) + \
             bd.comm.allreduce(np.abs(bd.B).sum(axis=0).max(initial=0.0), op=MPI.MAX)
-        absrow = real_rows.max()
-        self.norm = max(field, absrow)
-        self.ok = self.ok and np.all(np.isfinite(S)) and np.linalg.cond(S) < 1e15
+        self.norm = max(field, real_rows.max())
+        self.ok = bool(np.all(np.isfinite(S)) and np.linalg.cond(S) < 1e15)
         self.S = S
-        self.stale = False
 
     def _solve_a(self, f):
         self.rhs.getArray()[:] = f
@@ -237,8 +242,10 @@ class KellerPC:
         self._put(X, x + x2, y + y2)
         self.mult(None, X, R)
         R.aypx(-1.0, F)
-        self.backward_error = R.norm(PETSc.NormType.INFINITY) / (
-            self.norm * X.norm(PETSc.NormType.INFINITY) + F.norm(PETSc.NormType.INFINITY))
+        rzb = np.array([np.abs(V.getArray(readonly=True)).max(initial=0.0) for V in (R, X, F)])
+        bd.comm.Allreduce(MPI.IN_PLACE, rzb, op=MPI.MAX)
+        r, z, b = rzb
+        self.backward_error = r / (self.norm * z + b)
         return self.ok and self.backward_error <= BACKWARD_TOL
 
     def _put(self, X, x, y):

@@ -49,16 +49,30 @@ def good(tmp_path_factory):
 @pytest.mark.parametrize("opts", [["-snes_rtol", "0.5"], ["-snes_stol", "1"],
                                   ["-snes_type", "ksponly"], ["-snes_atol", "1e10"]])
 def test_snes_options_cannot_make_a_result_converged(capsys, tmp_path, opts):
+    """Loose or broken SNES options give either a result marked NOT CONVERGED by its own
+    checks, or (where the solver's own step criterion still drives Newton to the end:
+    -snes_rtol since Keller's bordering landed) the default solve's answer: never a
+    wrong answer marked converged."""
+    ref = tmp_path / "ref.json"
+    code, _, _ = main(capsys, "solve", "--reduced-volume", 0.8, "--cells", 32, "--json", ref)
+    assert code == 0
+    good = json.loads(ref.read_text())
     out = tmp_path / "s.json"
     code, stdout, err = main(capsys, "solve", "--reduced-volume", 0.8, "--cells", 32,
                              "--json", out, *opts)
-    assert code == 1 and stdout.startswith("NOT CONVERGED")
-    d = json.loads(out.read_text())
-    assert not d["converged"] and d["reason"].startswith("CHECK_FAILED")
-    assert any("residual norm" in n for n in d["notes"])
-    # and the same options do not break a genuine solve's check: default options converge
-    code, stdout, _ = main(capsys, "solve", "--reduced-volume", 0.8, "--cells", 32)
-    assert code == 0 and abs(float(stdout.split("Vhat=")[1].split()[0]) - 0.8) < 1e-12
+    d = json.loads(out.read_text()) if out.exists() else \
+        json.loads(out.with_suffix(".not-converged.json").read_text())
+    if code == 0:
+        assert d["converged"] and stdout.startswith("converged")
+        for key in ("reduced_volume", "p0", "p_ext", "length"):
+            assert abs(d[key] - good[key]) < 1e-9 * max(1.0, abs(good[key])), key
+    else:
+        assert code == 1 and stdout.startswith("NOT CONVERGED")
+        assert not d["converged"] and d["reason"].startswith("CHECK_FAILED")
+        assert any("residual norm" in n for n in d["notes"])
+    # the options that stop Newton early (or never start it) are caught
+    if opts[0] != "-snes_rtol":
+        assert code == 1
 
 
 @pytest.mark.parametrize("args, flag", [

@@ -9,8 +9,8 @@ FROM debian:${DEBIAN}
 # compiler is named because FFCx compiles the forms at run time.
 RUN apt-get update \
  && DEBIAN_FRONTEND=noninteractive apt-get install -y --no-install-recommends \
-        python3-dolfinx python3-slepc4py python3-matplotlib python3-scipy python3-pytest \
-        python3-pip python3-setuptools openmpi-bin gcc libc6-dev \
+        python3-dolfinx python3-slepc4py python3-matplotlib python3-scipy python3-pytest python3-pytest-xdist \
+        python3-pip python3-setuptools python3-venv openmpi-bin gcc libc6-dev \
  && rm -rf /var/lib/apt/lists/*
 
 ENV OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 OMPI_MCA_btl=self,vader

@@ -55,7 +55,7 @@ echo "container: OK (Table 1 reproduced, figure written to $OUT)"
 if [ "$MODE" = --tests ] || [ "$MODE" = --run-only ]; then
     echo "container: running the test suite in $IMAGE"
     $ENGINE run --rm "$IMAGE" bash -c 'python3 -c "import dolfinx; print(\"dolfinx\", dolfinx.__version__)" \
-        && python3 -m pytest -q -m "not mpi" tests \
+        && python3 -m pytest -q -n 2 -m "not mpi" tests \
         && mpirun -n 2 --allow-run-as-root --oversubscribe python3 -m pytest -q -p no:cacheprovider -m mpi tests' \
         || { echo "container: TESTS FAILED in $IMAGE" >&2; exit 3; }
     echo "container: tests passed in $IMAGE"

@@ -76,6 +76,7 @@ class Result(_JSONFile):
     # (fenics_membrane/stability.py: attach), the second variation's indices per mode
     inertia: dict = None
     stability: dict = None
+    c0: float = 0.0  # the spontaneous curvature (bending_energy is c_kappa/2 int (kappa - c0)^2 dA)
 
     def summary(self):
         state = "converged" if self.converged else "NOT CONVERGED"
@@ -210,7 +211,7 @@ def result_of(solver: ShapeSolver, converged, reason, its, seconds, notes=()):
         converged=bool(converged), reason=reason, newton_iterations=int(its),
         p0=reals["p0"], p_ext=reals["p_ext"], length=reals["L"],
         reduced_volume=vhat, area=area, volume=volume, w=reals["w"], rho=s.rho, c_kappa=s.c_kappa,
-        bending_energy=energy, moment_of_inertia=inertia,
+        bending_energy=energy, moment_of_inertia=inertia, c0=s.c0,
         angular_momentum=reals["w"] * inertia, fixed=fixed,
         effective_energy=energy - reals["w"] ** 2 / 2 * inertia,
         closure_residual=closure,
@@ -244,7 +245,8 @@ def rescaled(res, area):
         prof[key] = [k * v for v in prof.get(key, [])]
     prof["kappa"] = [v / k for v in prof.get("kappa", [])]
     out = Result.from_dict(dict(res.as_dict(), profile=prof, area=area, length=k * res.length,
-                                p0=res.p0 / k**2, p_ext=res.p_ext / k**3, w=res.w / k**2))
+                                p0=res.p0 / k**2, p_ext=res.p_ext / k**3, w=res.w / k**2,
+                                c0=res.c0 / k))
     out.notes = list(res.notes) + [f"rescaled from area {res.area:.6g} to {area:.6g}"]
     return out
 
@@ -344,14 +346,24 @@ def _sphere(solver, scene):
     solver.set_parameters(scene)
     g = guesses.sphere(scene.area)
     p0 = 6 * scene.c_kappa / R**2
+    c, c0 = scene.c_kappa, scene.c0
+    # with the spontaneous curvature c0 the l = 2 mode leaves the sphere at
+    # p0 = c_kappa (6 / R^2 - 2 c0 / R + c0^2 / 2), and the balance of forces
+    # p0 (2 / R) + p_ext + c_kappa c0 (2 / R^2 - c0 / R) = 0 fixes p_ext
+    p0 += c * (c0**2 / 2 - 2 * c0 / R)
+    spont = c * c0 * (2 / R**2 - c0 / R)
     rotating = scene.w != 0 if scene.angular_momentum is None else scene.angular_momentum != 0
-    solver.set_guess(dict(g, p0=p0, p_ext=-2 * p0 / R, w=0.0))
+    solver.set_guess(dict(g, p0=p0, p_ext=-2 * p0 / R - spont, w=0.0))
     if rotating:
         note = ("Vhat = 1 allows only the sphere, and a rotating sphere is not an "
                 "equilibrium: no solution (take Vhat < 1)")
         return result_of(solver, False, "NO_EQUILIBRIUM_AT_VHAT_1", 0, 0.0, [note])
     note = ("Vhat = 1: the sphere; p0 and p_ext are fixed only up to p_ext = -2 p0 / R, "
             "reported is p0 = 6 c_kappa / R^2, the limit of the oblate and prolate branches")
+    if c0 != 0:
+        note = ("Vhat = 1: the sphere; p0 and p_ext are fixed only up to p_ext = -2 p0 / R "
+                "- c_kappa c0 (2 / R^2 - c0 / R), reported is p0 = c_kappa (6 / R^2 - 2 c0 / R "
+                "+ c0^2 / 2), where the l = 2 mode leaves the sphere")
     return result_of(solver, True, "SPHERE_AT_VHAT_1", 0, 0.0, [note])
 
 
@@ -714,7 +726,7 @@ def save_json(obj, path, comm=MPI.COMM_WORLD):
 
 CSV_COLUMNS = ("reduced_volume", "w", "p0", "p_ext", "length", "area", "volume",
                "bending_energy", "effective_energy", "moment_of_inertia", "angular_momentum",
-               "rho", "c_kappa",
+               "rho", "c_kappa", "c0",
                "converged", "reason", "newton_iterations", "closure_residual",
                "self_intersecting", "crosses_axis", "cells", "degree", "ranks", "solve_seconds")
 

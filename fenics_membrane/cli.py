@@ -99,6 +99,9 @@ def _physics(p, with_volume, unused=()):
     p.add_argument("--w", type=float, default=0.0, help="angular velocity (default 0)")
     p.add_argument("--rho", type=float, default=1.0, help="surface density (default 1)")
     p.add_argument("--c-kappa", type=float, default=1.0, help="bending rigidity (default 1)")
+    p.add_argument("--c0", type=float, default=0.0,
+                   help="spontaneous curvature: energy c_kappa/2 int (kappa - c0)^2 dA, kappa "
+                        "= 2/R on a sphere (default 0)")
     p.add_argument("--area", type=float, default=FOUR_PI, help="area A (default 4 pi)")
     p.add_argument("--guess", choices=["oblate", "prolate", "sphere-s2"], default=None,
                    metavar="{oblate,prolate,sphere-s2}",
@@ -482,7 +485,7 @@ def _run(args, comm):
                 raise InputError("branch --parameter reduced-volume takes --from, not --reduced-volume")
             vhat = args.start_value
     try:
-        scene = Scene(reduced_volume=vhat, w=w, rho=args.rho, c_kappa=args.c_kappa,
+        scene = Scene(reduced_volume=vhat, w=w, rho=args.rho, c_kappa=args.c_kappa, c0=args.c0,
                       area=args.area, cells=args.cells, degree=args.degree, grading=args.grading,
                       p_ext=args.p_ext, angular_momentum=args.angular_momentum)
     except InputError as e:
@@ -599,7 +602,8 @@ def _sweep(args, api, comm):
     from . import output, sweep
     ws = _floats(args.w_values, "--w-values")
     vs = _floats(args.reduced_volumes, "--reduced-volumes")
-    scene = Scene(reduced_volume=max(vs), rho=args.rho, c_kappa=args.c_kappa, area=args.area,
+    scene = Scene(reduced_volume=max(vs), rho=args.rho, c_kappa=args.c_kappa, c0=args.c0,
+                  area=args.area,
                   cells=args.cells, degree=args.degree, grading=args.grading)
     for v in vs:
         try:

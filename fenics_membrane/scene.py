@@ -33,6 +33,10 @@ class Scene:
     Variants: p_ext given fixes the pressure in place of the volume (reduced_volume
     then only shapes the initial guess); angular_momentum given fixes J = w I with
     I = rho int r^2 dA, and w becomes an unknown (w is then its initial guess).
+
+    c0: the spontaneous curvature (the energy is c_kappa/2 int (kappa - c0)^2 dA, kappa
+    the sum of the principal curvatures, 2/R on a sphere); a length^-1 (c0 R at the unit
+    scale). 0 is the plain Helfrich energy.
     """
 
     reduced_volume: float = 0.75
@@ -45,6 +49,7 @@ class Scene:
     p_ext: float = None
     angular_momentum: float = None
     grading: float = 0.0
+    c0: float = 0.0
 
     def __post_init__(self):
         def finite(name):
@@ -52,7 +57,7 @@ class Scene:
             if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
                 raise InputError(f"{name.replace('_', '-')} must be a finite number, got {v!r}")
 
-        for name in ("reduced_volume", "w", "rho", "c_kappa", "area"):
+        for name in ("reduced_volume", "w", "rho", "c_kappa", "area", "c0"):
             finite(name)
         for name in ("p_ext", "angular_momentum"):
             if getattr(self, name) is not None:
@@ -85,7 +90,8 @@ class Scene:
         K = self.c_kappa if self.c_kappa > 0 else 1.0  # the solver divides by it
         unit = {"w": abs(self.w) * R**2, "rho": self.rho / K, "c-kappa": self.c_kappa,
                 "p-ext": abs(self.p_ext or 0.0) * R**3 / K,
-                "angular-momentum": abs(self.angular_momentum or 0.0) / R**2 / K}
+                "angular-momentum": abs(self.angular_momentum or 0.0) / R**2 / K,
+                "c0": abs(self.c0) * R}
         for name, v in unit.items():
             if not v <= MAGNITUDE:
                 raise InputError(f"{name} is too large for the problem at the unit scale "

@@ -41,7 +41,8 @@ from .scene import Scene
 PSI, KAPPA, R = 0, 1, 2
 REALS = ("L", "p0", "p_ext", "w", "lam")
 NR = len(REALS)
-ALL_TERMS = ("psi_relation", "r_relation", "tension", "pressure", "bending", "centrifugal")
+ALL_TERMS = ("psi_relation", "r_relation", "tension", "pressure", "bending", "spontaneous",
+             "centrifugal")
 
 # Defaults for the PETSc options database; anything set there (command line,
 # PETSc.Options() in Python) wins.
@@ -113,6 +114,7 @@ class ShapeSolver:
         self.arclength = None
         self._real_vars = [ufl.variable(k) for k in self._real_consts]
         self.rho, self.c_kappa = c(self.unit.rho), c(self.unit.c_kappa)
+        self.c0 = c(self.unit.c0)  # the spontaneous curvature (unit scale: c0 R)
         # terms: the scene's own, or more (a branch in w that starts at w = 0 needs the
         # centrifugal term from its first step on).
         self.terms = self.terms_of(scene) if terms is None else tuple(terms)
@@ -136,7 +138,7 @@ class ShapeSolver:
             area=4 * math.pi, w=scene.w * R**2, c_kappa=scene.c_kappa / K, rho=scene.rho / K,
             p_ext=None if scene.p_ext is None else scene.p_ext * R**3 / K,
             angular_momentum=None if scene.angular_momentum is None
-            else scene.angular_momentum / R**2 / K)
+            else scene.angular_momentum / R**2 / K, c0=scene.c0 * R)
 
     # -- forms ------------------------------------------------------------------------
 
@@ -144,7 +146,8 @@ class ShapeSolver:
     def terms_of(scene):
         """The names of the residual terms this scene needs, in ALL_TERMS order."""
         rotating = scene.w != 0 if scene.angular_momentum is None else scene.angular_momentum != 0
-        need = {"bending": scene.c_kappa != 0, "centrifugal": rotating}
+        need = {"bending": scene.c_kappa != 0, "centrifugal": rotating,
+                "spontaneous": scene.c_kappa != 0 and scene.c0 != 0}
         return tuple(t for t in ALL_TERMS if need.get(t, True))
 
     def _build_forms(self, jit):
@@ -163,6 +166,8 @@ class ShapeSolver:
             "tension": lambda: forms.tension(kappa, r, xi, p0, L, dx),
             "pressure": lambda: forms.pressure(r, xi, p_ext, L, dx),
             "bending": lambda: forms.bending(psi, kappa, r, xi, L, self.c_kappa, dx),
+            "spontaneous": lambda: forms.spontaneous_curvature(psi, kappa, r, xi, L, self.c_kappa,
+                                                               self.c0, dx),
             "centrifugal": lambda: forms.centrifugal(psi, r, xi, self.rho, w, L, dx),
         }
         F = sum(term[name]() for name in self.terms)
@@ -180,7 +185,8 @@ class ShapeSolver:
         self.g_forms = [compiled(gi) for gi in g]
         self.g_rows = [compiled(ufl.derivative(gi, self.u, ufl.TestFunction(self.W))) for gi in g]
         self.g_corner = [[compiled(ufl.diff(gi, v)) for v in self._real_vars] for gi in g]
-        self.energy_form = compiled(forms.bending_energy(psi, kappa, r, L, self.c_kappa, dx))
+        c0 = self.c0 if "spontaneous" in self.terms else 0  # no c0 in the forms at c0 = 0
+        self.energy_form = compiled(forms.bending_energy(psi, kappa, r, L, self.c_kappa, dx, c0))
         self.inertia_form = self.g_forms[3]
 
     # -- layout -----------------------------------------------------------------------
@@ -294,6 +300,7 @@ class ShapeSolver:
             raise ValueError("scene needs a different discrete problem; build a new ShapeSolver")
         self._scale(scene)
         self.rho.value, self.c_kappa.value = self.unit.rho, self.unit.c_kappa
+        self.c0.value = self.unit.c0
         # Given values start where they are prescribed, so that the first residual is
         # the field's response to the change (continuation steps).
         if scene.angular_momentum is None:
@@ -355,6 +362,10 @@ class ShapeSolver:
         rot = -2 * w**2 * self._scalar(self.inertia_form) / (3 * s.volume)
         if s.c_kappa > 0:
             p0 = 6 * s.c_kappa
+            if "spontaneous" in self.terms:  # the l = 2 threshold of the sphere, and the
+                # energy's dilation term -c0 int kappa dA + c0^2 A (int kappa dA ~ 8 pi)
+                p0 += s.c_kappa * (s.c0**2 / 2 - 2 * s.c0)
+                rot += s.c_kappa * s.c0 * (s.c0 * s.area - 8 * math.pi) / (3 * s.volume)
         else:
             self._real_consts[1].value, self._real_consts[2].value = 0.0, rot
             f0 = self._assemble_owned(self.F_form)
@@ -555,7 +566,7 @@ class ShapeSolver:
         return self.comm.allreduce(float(f[0]) if len(f) else 0.0, op=MPI.SUM)
 
     def bending_energy(self):
-        """H = c_kappa/2 int kappa^2 dA, which does not depend on the scale."""
+        """H = c_kappa/2 int (kappa - c0)^2 dA, which does not depend on the scale."""
         return self.K * self._scalar(self.energy_form)
 
     def moment_of_inertia(self):

@@ -59,6 +59,8 @@ class Stability:
         c = lambda v=0.0: fem.Constant(solver.msh, PETSc.ScalarType(v))  # noqa: E731
         self.L, self.p0, self.p_ext, self.w, self.rho, self.ck = (c() for _ in range(6))
         self.m, self.wa, self.wb = c(), c(), c()
+        # the spontaneous curvature, in the forms only where the solver has its term
+        self.c0 = c() if "spontaneous" in solver.terms else 0.0
         psi, kappa, r = ufl.split(solver.u)
         U = fem.Function(self.W)  # the perturbation's point of expansion: zero
         u, beta, mu = ufl.split(U)
@@ -69,7 +71,7 @@ class Stability:
         def density(cos, sin):
             p = sv.Perturbation(u, beta, self.m, cos, sin, L)
             g = sv.surface(psi, kappa, r, L, p)
-            return (sv.bending(g, self.ck) + sv.tension(g, self.p0)
+            return (sv.bending(g, self.ck, self.c0) + sv.tension(g, self.p0)
                     + sv.centrifugal(g, self.rho, self.w) + sv.pressure(p, kappa, r, self.p_ext))
 
         # theta integral, exact for densities quadratic in (cos m theta, sin m theta):
@@ -125,6 +127,8 @@ class Stability:
         self.L.value, self.p0.value = re["L"] / R, re["p0"] * R**2
         self.p_ext.value, self.w.value = re["p_ext"] * R**3, re["w"] * R**2
         self.rho.value, self.ck.value = s.unit.rho, s.unit.c_kappa
+        if not isinstance(self.c0, float):
+            self.c0.value = s.unit.c0
         prof = s.profile()
         t, zn = prof["s"] / re["L"], prof["z"] / R
         self.z.interpolate(lambda x: np.interp(x[0], t, zn))
@@ -483,7 +487,7 @@ def attach(obj, modes=4, comm=MPI.COMM_WORLD, grading=0.0, n_eigs=4):
         if not p.converged or p.reduced_volume >= 1 - 1e-9:
             continue
         scene = Scene(reduced_volume=p.reduced_volume, w=p.w, rho=p.rho, c_kappa=p.c_kappa,
-                      area=p.area, cells=p.cells, degree=p.degree, grading=grading)
+                      c0=getattr(p, "c0", 0.0), area=p.area, cells=p.cells, degree=p.degree, grading=grading)
         try:
             solver.set_parameters(scene)
         except (AttributeError, ValueError):

@@ -51,6 +51,20 @@ def bending(psi, kappa, r, xi, L, c_kappa, dx):
                       + (r * kappa**3 / 2 - 2 * d_s(psi, L) * ufl.sin(psi) * kappa) * xi) * L * dx
 
 
+def spontaneous_curvature(psi, kappa, r, xi, L, c_kappa, c0, dx):
+    """The force of the spontaneous curvature c0, c_kappa c0 (2 K - c0 kappa / 2), times r.
+
+    The energy c_kappa/2 int (kappa - c0)^2 dA is the Helfrich energy plus
+    -c_kappa c0 int kappa dA + c_kappa c0^2 A / 2. For a normal displacement phi,
+    d int kappa dA = int 2 K phi dA and dA' = int kappa phi dA, so these add
+    -c_kappa c0 (2 K - c0 kappa / 2) to the first variation; the shape equation
+    (minus the first variation, as `bending`) gains this term. With `bending` it is
+    c_kappa ((1/r)(r kappa_s)_s + (kappa - c0)(kappa (kappa + c0)/2 - 2 K)).
+    On a sphere of radius R it vanishes at c0 = 2/R. r K = psi_s sin(psi).
+    """
+    return c_kappa * c0 * (2 * d_s(psi, L) * ufl.sin(psi) - c0 * r * kappa / 2) * xi * L * dx
+
+
 def tension(kappa, r, xi, p0, L, dx):
     """Surface tension p0 kappa, times r."""
     return p0 * r * kappa * xi * L * dx
@@ -87,9 +101,11 @@ def volume(psi, r, L, dx):
     return math.pi * r**2 * ufl.sin(psi) * L * dx
 
 
-def bending_energy(psi, kappa, r, L, c_kappa, dx):
-    """Helfrich energy c_kappa/2 int kappa^2 dA with dA = 2 pi r ds."""
-    return c_kappa / 2 * kappa**2 * 2 * math.pi * r * L * dx
+def bending_energy(psi, kappa, r, L, c_kappa, dx, c0=0):
+    """Helfrich energy c_kappa/2 int (kappa - c0)^2 dA with dA = 2 pi r ds (c0 = 0: the
+    form of c_kappa/2 int kappa^2 dA itself)."""
+    k = kappa if isinstance(c0, (int, float)) and c0 == 0 else kappa - c0
+    return c_kappa / 2 * k**2 * 2 * math.pi * r * L * dx
 
 
 def moment_of_inertia(r, rho, L, dx):

@@ -89,9 +89,13 @@ def mean_curvature(g):
     return -(G * e - 2 * F * f + E * h) / (E * G - F**2)
 
 
-def bending(g, c_kappa):
-    """Helfrich energy density c_kappa/2 kappa^2 |X_s x X_theta|."""
-    return c_kappa / 2 * mean_curvature(g)**2 * area_density(g)
+def bending(g, c_kappa, c0=0):
+    """Helfrich energy density c_kappa/2 (kappa - c0)^2 |X_s x X_theta| (c0: the
+    spontaneous curvature; c0 = 0 gives the form of c_kappa/2 kappa^2 itself)."""
+    k = mean_curvature(g)
+    if not (isinstance(c0, (int, float)) and c0 == 0):
+        k = k - c0
+    return c_kappa / 2 * k**2 * area_density(g)
 
 
 def tension(g, p0):

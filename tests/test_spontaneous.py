@@ -202,3 +202,24 @@ def test_neutral_modes():
         print(f"SC prolate c0 = 0.5, m = {m}: neutral eigenvalues {near_zero[m, 16]:.1e} "
               f"(16 cells), {near_zero[m, 32]:.1e} (32 cells, P4), order {order:.1f}")
         assert near_zero[m, 32] < 1e-5 and order > 4
+
+
+def test_cli(tmp_path):
+    """--c0 reaches the scene and the JSON ("c0", the SC energy); a non-finite c0 is bad
+    input (exit 2, one line)."""
+    import json
+    import subprocess
+    import sys
+    from conftest import ROOT
+
+    def run(*args):
+        return subprocess.run([sys.executable, "-m", "fenics_membrane", *args], cwd=ROOT,
+                              capture_output=True, text=True, timeout=300)
+
+    out = tmp_path / "sc.json"
+    p = run("solve", "--reduced-volume", "1", "--c0", "2", "--cells", "32", "--json", str(out))
+    assert p.returncode == 0, p.stderr
+    d = json.loads(out.read_text())
+    assert d["c0"] == 2.0 and "spontaneous" in d["terms"] and abs(d["bending_energy"]) < 1e-12
+    bad = run("solve", "--reduced-volume", "0.8", "--c0", "nan")
+    assert bad.returncode == 2 and bad.stderr.count("\n") == 1 and "c0" in bad.stderr

@@ -13,7 +13,7 @@ from dataclasses import asdict, dataclass, field
 import numpy as np
 from mpi4py import MPI
 
-from . import diagnostics, guesses
+from . import classify, diagnostics, guesses
 from .scene import InputError, Scene
 from .solver import ALL_TERMS, ShapeSolver
 
@@ -76,6 +76,8 @@ class Result(_JSONFile):
     # (fenics_membrane/stability.py: attach), the second variation's indices per mode
     inertia: dict = None
     stability: dict = None
+    # the shape's class (fenics_membrane/classify.py), serialised as "class"
+    klass: str = None
 
     def summary(self):
         state = "converged" if self.converged else "NOT CONVERGED"
@@ -87,7 +89,9 @@ class Result(_JSONFile):
                 f"[P{self.degree}, {self.cells} cells, {self.ranks} rank(s), {self.solve_seconds:.3f} s]")
 
     def as_dict(self):
-        return asdict(self)
+        d = asdict(self)
+        d["class"] = d.pop("klass")
+        return d
 
     def guess(self):
         """This solution as an initial guess for another mesh, degree or parameter."""
@@ -95,6 +99,7 @@ class Result(_JSONFile):
 
     @classmethod
     def from_dict(cls, d):
+        d = dict(d, klass=d.get("class"))
         return cls(**{k: d[k] for k in cls.__dataclass_fields__ if k in d})
 
 
@@ -167,7 +172,9 @@ def result_of(solver: ShapeSolver, converged, reason, its, seconds, notes=()):
         closure_residual=closure,
         cells=s.cells, degree=s.degree, ranks=solver.comm.size, solve_seconds=seconds,
         terms=list(solver.terms), inertia=moments,
-        profile={k: prof[k].tolist() for k in ("s", "r", "z", "psi", "kappa")})
+        profile={k: prof[k].tolist() for k in ("s", "r", "z", "psi", "kappa")},
+        klass=classify.shape_class(prof, 3 * volume / (4 * math.pi * (area / (4 * math.pi)) ** 1.5),
+                                   s.radius)[0])
 
 
 def initial_guess(scene, guess="oblate", amplitude=0.1):

@@ -1,0 +1,345 @@
+"""An independent completeness scan: every up-down symmetric equilibrium at one scene.
+
+SciPy and NumPy only (no dolfinx, no FEM): a check of the FEM search from outside it.
+
+An up-down symmetric closed profile of length L is mirror symmetric about s = L/2, so
+there psi = +-pi/2 (cos psi = 0) and kappa_s = 0 (gamma = r kappa_s = 0), and s = L/2 is
+where the area from the pole reaches A/2 (dA/ds = 2 pi r > 0). From the pole the
+profile is fixed by three numbers q = (kappa(0), p0, p_ext) (the regular series start of
+benchmarks/baselines.py: Shooting, whose ODE is used here). So the symmetric equilibria
+at (w, Vhat, c_kappa, rho, A) are the roots of
+
+    F(q) = (cos psi, gamma, (V_half - V/2) / V) at the half-area point,
+
+three equations in three unknowns. The scan:
+
+1. a box of q (kappa0 in [-K, K], p0 in [P0min, P0max], p_ext in [Pmin, Pmax]) on a grid,
+   each grid point shot at once by a vectorised classical Runge-Kutta method of fixed
+   step (a trajectory that reaches r <= 0, |kappa| > 1e3 or s > 10 R before the half
+   area is invalid);
+2. every grid cell whose eight corners are valid and in which each of the three
+   components of F takes both signs is a candidate;
+3. each candidate is refined by MINPACK's hybrid Newton on the accurate shooting
+   (DOP853, rtol 1e-11), from the cell's corner of least |F|; the converged roots, made
+   distinct, are the solutions.
+
+Each solution's full profile (the half profile and its mirror image) gets the shape
+diagnostics of fenics_membrane/diagnostics.py: necks, self-intersection, axis crossing
+(a trajectory that reaches the axis before the half area is discarded, so a scanned
+solution never crosses the axis: the count is 0 by construction), and neck_closing when a
+neck is narrower than diagnostics.NECK_CLOSED * R (such a neck, r of about 0.01 R, is
+not resolved by the FEM's uniform mesh of 96 P4 cells, whose p0 then differs by 1e-2).
+
+The scan is only as complete as its box and grid: a root in a cell where a component of F
+changes sign twice is missed. `python3 benchmarks/scan.py --w 4 --reduced-volume 0.48`
+prints the table.
+"""
+
+import argparse
+import importlib
+import math
+import pathlib
+import sys
+import time
+import types
+
+import numpy as np
+import scipy.optimize as so
+from scipy.integrate import solve_ivp
+
+sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent))
+from baselines import Shooting, _Astray  # noqa: E402
+
+ROOT = pathlib.Path(__file__).resolve().parent.parent
+
+
+def _load(name):
+    """A module of fenics_membrane that needs only NumPy (diagnostics, classify), without
+    the package's __init__ (which imports dolfinx): loaded from the package's folder under
+    the private package name _scan_fm."""
+    if "_scan_fm" not in sys.modules:
+        stub = types.ModuleType("_scan_fm")
+        stub.__path__ = [str(ROOT / "fenics_membrane")]
+        sys.modules["_scan_fm"] = stub
+    return importlib.import_module(f"_scan_fm.{name}")
+
+
+class HalfShooting(Shooting):
+    """Shooting from the pole to the half-area point (the mirror plane)."""
+
+    def _integrate(self, q, dense=False):
+        kappa0, p0, pe = q
+
+        def half(s, y, *a):
+            return y[4] - self.A / 2
+        half.terminal, half.direction = True, 1
+
+        def astray(s, y, *a):
+            return min(y[1], 4 * self.R - y[1], 1e3 - abs(y[2]))
+        astray.terminal = True
+        self._calls = 0
+        try:
+            sol = solve_ivp(self.rhs, (self.S0, self.smax), self.start(kappa0, p0, pe),
+                            method="DOP853", rtol=self.rtol, atol=self.rtol * 1e-2,
+                            events=(half, astray), args=(p0, pe), dense_output=dense)
+        except _Astray:
+            return None
+        if not sol.t_events[0].size:
+            return None
+        return sol
+
+    def residual(self, q):
+        sol = self._integrate(q)
+        if sol is None:
+            return np.array([1e3, 1e3, 1e3])
+        y = sol.y_events[0][0]
+        return np.array([math.cos(y[0]), y[3], (y[5] - self.V / 2) / self.V])
+
+    def profile(self, q, n=801):
+        """The full profile {s, r, z, psi, kappa} (pole to pole) and its length."""
+        sol = self._integrate(q, dense=True)
+        half = sol.t_events[0][0]
+        s = np.linspace(self.S0, half, n)
+        y = sol.sol(s)
+        psi, r, kappa = y[0], y[1], y[2]
+        # z from z_s = sin psi (trapezoid on the dense samples; the pole at z = 0)
+        k0 = q[0]
+        z = np.concatenate([[k0 / 4 * self.S0**2],
+                            np.cumsum(0.5 * (np.sin(psi[1:]) + np.sin(psi[:-1])) * np.diff(s))
+                            + k0 / 4 * self.S0**2])
+        s = np.concatenate([[0.0], s])
+        psi, r, kappa, z = (np.concatenate([[a0], a]) for a0, a in
+                            ((0.0, psi), (0.0, r), (k0, kappa), (0.0, z)))
+        L = 2 * half
+        # the mirror image about the plane z = z(L/2), run on from s = L/2 to L
+        zh = z[-1]
+        full = {"s": np.concatenate([s, L - s[-2::-1]]),
+                "r": np.concatenate([r, r[-2::-1]]),
+                "z": np.concatenate([z, 2 * zh - z[-2::-1]]),
+                # psi(L - s) = 2 psi(L/2) - psi(s), psi(L/2) = pi/2 modulo pi
+                "psi": np.concatenate([psi, 2 * psi[-1] - psi[-2::-1]]),
+                "kappa": np.concatenate([kappa, kappa[-2::-1]])}
+        return full, L
+
+
+def _rhs(y, p0, pe, W, c):
+    """The shape ODE of baselines.Shooting.rhs for arrays of trajectories (rows of y)."""
+    psi, r, kappa, gamma = y[0], y[1], y[2], y[3]
+    sn = np.sin(psi)
+    psi_s = kappa - sn / r
+    K = psi_s * sn / r
+    cen = W * r * (0.5 * r * psi_s + 1.5 * sn)
+    gamma_s = r * (-(cen + p0 * kappa + pe) / c - 0.5 * kappa**3 + 2 * K * kappa)
+    return np.stack([psi_s, np.cos(psi), gamma / r, gamma_s, 2 * np.pi * r, np.pi * r**2 * sn])
+
+
+def coarse_residuals(sh, k0, p0, pe, h=0.01, s0=0.02):
+    """F at the half-area point for arrays k0, p0, pe (same shape) by RK4 of step h.
+
+    Returns (F of shape (3,) + k0.shape, valid mask)."""
+    shape = k0.shape
+    k0, p0, pe = (np.asarray(a, dtype=float).ravel() for a in (k0, p0, pe))
+    n = k0.size
+    W = sh.rho * sh.w**2
+    # the pole series to fourth order in s (baselines.Shooting.start)
+    k2 = -(p0 * k0 + pe) / (4 * sh.c)
+    a1, a3 = k0 / 2, k2 / 4
+    y = np.stack([a1 * s0 + a3 * s0**3, s0 - a1**2 * s0**3 / 6 + 0 * k0, k0 + k2 * s0**2,
+                  2 * k2 * s0**2, np.pi * s0**2 + 0 * k0, np.pi * a1 * s0**4 / 4])
+    out = np.full((6, n), np.nan)
+    live = np.ones(n, bool)
+    half = sh.A / 2
+    s = s0
+    with np.errstate(all="ignore"):
+        while live.any() and s < sh.smax:
+            idx = np.flatnonzero(live)
+            yl = y[:, idx]
+            a, b, e = p0[idx], pe[idx], None
+            k1 = _rhs(yl, a, b, W, sh.c)
+            k2_ = _rhs(yl + 0.5 * h * k1, a, b, W, sh.c)
+            k3 = _rhs(yl + 0.5 * h * k2_, a, b, W, sh.c)
+            k4 = _rhs(yl + h * k3, a, b, W, sh.c)
+            yn = yl + h / 6 * (k1 + 2 * k2_ + 2 * k3 + k4)
+            s += h
+            done = yn[4] >= half
+            bad = ~np.isfinite(yn).all(axis=0) | (yn[1] <= 0) | (np.abs(yn[2]) > 1e3)
+            bad &= ~done
+            if done.any():  # linear interpolation to the half area
+                t = (half - yl[4, done]) / (yn[4, done] - yl[4, done])
+                out[:, idx[done]] = yl[:, done] + t * (yn[:, done] - yl[:, done])
+            y[:, idx] = yn
+            live[idx[done | bad]] = False
+            del e
+    F = np.stack([np.cos(out[0]), out[3], (out[5] - sh.V / 2) / sh.V])
+    valid = np.isfinite(F).all(axis=0)
+    return F.reshape((3,) + shape), valid.reshape(shape)
+
+
+def newton_coarse(sh, q, h, iterations=25, tol=1e-9):
+    """Newton's method on the coarse F for all rows of q at once (FD Jacobian).
+
+    Rows that do not converge become NaN."""
+    q = np.array(q, dtype=float)
+    d = np.array([1e-6, 1e-6, 1e-5]) * (1 + np.abs(q))
+    for _ in range(iterations):
+        pts = np.concatenate([q] + [q + d * e for e in np.eye(3)])
+        F, valid = coarse_residuals(sh, pts[:, 0], pts[:, 1], pts[:, 2], h=h)
+        n = len(q)
+        F0 = F[:, :n].T
+        J = np.stack([(F[:, (i + 1) * n:(i + 2) * n].T - F0) / d[:, i:i + 1]
+                      for i in range(3)], axis=2)
+        ok = valid.reshape(4, n).all(axis=0)
+        conv = ok & (np.abs(F0).max(axis=1) < tol)
+        step = np.full_like(q, np.nan)
+        good = ok & ~conv & (np.abs(np.linalg.det(np.where(ok[:, None, None], J, np.eye(3))))
+                             > 0)
+        step[good] = -np.linalg.solve(J[good], F0[good][:, :, None])[:, :, 0]
+        step[conv] = 0
+        # a damped step: at most a tenth of the box's typical size per iteration
+        lim = np.array([1.0, 5.0, 50.0])
+        fac = np.minimum(1.0, np.min(lim / (np.abs(step) + 1e-300), axis=1))
+        q = q + fac[:, None] * step
+        d = np.array([1e-6, 1e-6, 1e-5]) * (1 + np.abs(q))
+        if conv[np.isfinite(q).all(axis=1)].all():
+            break
+    F, valid = coarse_residuals(sh, q[:, 0], q[:, 1], q[:, 2], h=h)
+    q[~(valid & (np.abs(F).max(axis=0) < 1e-7))] = np.nan
+    return q
+
+
+def candidates(F, valid):
+    """Grid cells (i, j, k) with eight valid corners where every component of F changes sign."""
+    corners = [(a, b, c) for a in (0, 1) for b in (0, 1) for c in (0, 1)]
+    n0, n1, n2 = valid.shape
+    sl = lambda a, b, c: (slice(a, n0 - 1 + a), slice(b, n1 - 1 + b), slice(c, n2 - 1 + c))
+    ok = np.ones((n0 - 1, n1 - 1, n2 - 1), bool)
+    for cr in corners:
+        ok &= valid[sl(*cr)]
+    for comp in F:
+        pos = np.zeros_like(ok)
+        neg = np.zeros_like(ok)
+        for cr in corners:
+            v = comp[sl(*cr)]
+            pos |= v > 0
+            neg |= v < 0
+        ok &= pos & neg
+    return np.argwhere(ok)
+
+
+DEFAULT_BOX = {"kappa0": (-8.0, 12.0, 41), "p0": (-20.0, 60.0, 41), "p_ext": (-400.0, 50.0, 46)}
+
+
+def scan(w, vhat, rho=1.0, c_kappa=1.0, area=4 * math.pi, box=None, h=0.01, progress=None):
+    """The up-down symmetric equilibria found in the box. Returns (solutions, stats)."""
+    box = dict(DEFAULT_BOX, **(box or {}))
+    t0 = time.process_time()
+    sh = HalfShooting(vhat, w=w, rho=rho, c_kappa=c_kappa, area=area, rtol=1e-10)
+    axes = [np.linspace(*box[k]) for k in ("kappa0", "p0", "p_ext")]
+    K0, P0, PE = np.meshgrid(*axes, indexing="ij")
+    F, valid = coarse_residuals(sh, K0, P0, PE, h=h)
+    cells = candidates(F, valid)
+    t_grid = time.process_time() - t0
+    if progress:
+        progress(f"grid {K0.shape}: {valid.sum()} valid shots, {len(cells)} candidate cells, "
+                 f"{t_grid:.1f} s")
+    norm = np.sqrt((F**2).sum(axis=0))
+    corners = np.array([(a, b, c) for a in (0, 1) for b in (0, 1) for c in (0, 1)])
+    q0 = []
+    for cell in cells:
+        best = min(corners, key=lambda cr: norm[tuple(cell + cr)])
+        q0.append([axes[d][cell[d] + best[d]] for d in range(3)])
+    q = newton_coarse(sh, np.array(q0).reshape(-1, 3), h)
+    # distinct coarse roots, then each polished on the accurate shooting
+    scale = np.array([1.0, 1.0, 10.0])
+    sols = []
+    for qc in q[np.isfinite(q).all(axis=1)]:
+        if any(np.abs((qc - s) / scale).max() < 1e-2 for s in sols):
+            continue
+        sols.append(qc)
+    if progress:
+        progress(f"{len(sols)} distinct coarse roots, {time.process_time() - t0:.1f} s")
+    polished = []
+    for qc in sols:
+        res = so.root(sh.residual, qc, method="hybr", options={"xtol": 1e-12, "maxfev": 60})
+        if not res.success or np.abs(sh.residual(res.x)).max() > 1e-8:
+            continue
+        if any(np.abs(res.x - s).max() < 1e-6 * (1 + np.abs(res.x).max()) for s in polished):
+            continue
+        polished.append(res.x)
+    sols = [{"q": q} for q in polished]
+    diag, cls = _load("diagnostics"), _load("classify")
+    out = []
+    for s in sols:
+        prof, L = sh.profile(s["q"])
+        rep = diag.shape_report(prof, sh.R)
+        out.append({"kappa0": float(s["q"][0]), "p0": float(s["q"][1]),
+                    "p_ext": float(s["q"][2]), "length": float(L),
+                    "necks": len(rep["necks"]), "self_intersecting": rep["self_intersecting"],
+                    "crosses_axis": rep["crosses_axis"],
+                    "embedded": not (rep["self_intersecting"] or rep["crosses_axis"]),
+                    "neck_closing": any(n["r"] < diag.NECK_CLOSED * sh.R for n in rep["necks"]),
+                    "class": cls.shape_class(prof, vhat, sh.R)[0], "profile": prof})
+    out.sort(key=lambda s: s["p0"])
+    stats = {"grid": list(K0.shape), "valid": int(valid.sum()), "candidates": len(cells),
+             "grid_seconds": t_grid, "seconds": time.process_time() - t0,
+             "box": box, "step": h}
+    return out, stats
+
+
+def counts(solutions):
+    emb = sum(s["embedded"] for s in solutions)
+    si = sum(s["self_intersecting"] for s in solutions)
+    ax = sum(s["crosses_axis"] for s in solutions)
+    closing = sum(s["embedded"] and s["neck_closing"] for s in solutions)
+    return {"found": len(solutions), "embedded": emb, "self_intersecting": si, "crosses_axis": ax,
+            "embedded_neck_closing": closing}
+
+
+def fem_check(solutions, w, vhat, cells=64, degree=4):
+    """Solve the FEM from each scanned profile (imports fenics_membrane, so dolfinx).
+
+    Returns a list of (scanned solution, FEM Result)."""
+    sys.path.insert(0, str(ROOT))
+    from fenics_membrane import Scene, solve
+    from fenics_membrane import guesses
+    scene = Scene(reduced_volume=vhat, w=w, cells=cells, degree=degree)
+    out = []
+    for s in solutions:
+        g = guesses.from_profile(s["profile"], s["length"], s["p0"], s["p_ext"], w)
+        out.append((s, solve(scene, g)))
+    return out
+
+
+def main(argv=None):
+    p = argparse.ArgumentParser(description="Shooting scan for up-down symmetric equilibria")
+    p.add_argument("--w", type=float, default=4.0)
+    p.add_argument("--reduced-volume", type=float, default=0.48)
+    p.add_argument("--rho", type=float, default=1.0)
+    p.add_argument("--c-kappa", type=float, default=1.0)
+    p.add_argument("--fem", action="store_true",
+                   help="solve the FEM from every scanned profile and compare p0")
+    args = p.parse_args(argv)
+    sols, stats = scan(args.w, args.reduced_volume, args.rho, args.c_kappa,
+                       progress=lambda m: print(m, flush=True))
+    print(f"w = {args.w:g}, Vhat = {args.reduced_volume:g}: {counts(sols)}; "
+          f"{stats['seconds']:.1f} s CPU")
+    fem = dict()
+    if args.fem:
+        for s, r in fem_check(sols, args.w, args.reduced_volume):
+            fem[id(s)] = r
+    print(f"{'kappa0':>10} {'p0':>12} {'p_ext':>12} {'L':>8} {'necks':>5} {'embedded':>8} "
+          f"{'self-int':>8} {'axis':>5} {'class':>11}" + (f" {'FEM p0':>14} {'|dp0|':>8} {'FEM class':>11}"
+                                             if args.fem else ""))
+    for s in sols:
+        line = (f"{s['kappa0']:10.5f} {s['p0']:12.6f} {s['p_ext']:12.5f} {s['length']:8.4f} "
+                f"{s['necks']:5d} {str(s['embedded']):>8} {str(s['self_intersecting']):>8} "
+                f"{str(s['crosses_axis']):>5} {s['class']:>11}")
+        if args.fem:
+            r = fem[id(s)]
+            line += (f" {r.p0 if r.converged else float('nan'):14.8f} "
+                     f"{abs(r.p0 - s['p0']):8.1e} {r.klass!s:>11}")
+        print(line)
+
+
+if __name__ == "__main__":
+    main()

@@ -277,6 +277,7 @@ def scan(w, vhat, rho=1.0, c_kappa=1.0, area=4 * math.pi, box=None, h=0.01, prog
                     "necks": len(rep["necks"]), "self_intersecting": rep["self_intersecting"],
                     "crosses_axis": rep["crosses_axis"],
                     "embedded": not (rep["self_intersecting"] or rep["crosses_axis"]),
+                    "neck_r": min((n["r"] for n in rep["necks"]), default=float("nan")),
                     "neck_closing": any(n["r"] < diag.NECK_CLOSED * sh.R for n in rep["necks"]),
                     "class": cls.shape_class(prof, vhat, sh.R)[0], "profile": prof})
     out.sort(key=lambda s: s["p0"])
@@ -295,7 +296,7 @@ def counts(solutions):
             "embedded_neck_closing": closing}
 
 
-def fem_check(solutions, w, vhat, cells=64, degree=4):
+def fem_check(solutions, w, vhat, cells=96, degree=4):
     """Solve the FEM from each scanned profile (imports fenics_membrane, so dolfinx).
 
     Returns a list of (scanned solution, FEM Result)."""
@@ -316,10 +317,18 @@ def main(argv=None):
     p.add_argument("--reduced-volume", type=float, default=0.48)
     p.add_argument("--rho", type=float, default=1.0)
     p.add_argument("--c-kappa", type=float, default=1.0)
+    for name, key in (("--kappa0", "kappa0"), ("--p0", "p0"), ("--p-ext", "p_ext")):
+        lo, hi, n = DEFAULT_BOX[key]
+        p.add_argument(name, metavar="LO,HI,N", default=f"{lo:g},{hi:g},{n}",
+                       help=f"the grid of {key} (default {lo:g},{hi:g},{n})")
     p.add_argument("--fem", action="store_true",
                    help="solve the FEM from every scanned profile and compare p0")
     args = p.parse_args(argv)
-    sols, stats = scan(args.w, args.reduced_volume, args.rho, args.c_kappa,
+    box = {}
+    for key in ("kappa0", "p0", "p_ext"):
+        lo, hi, n = getattr(args, key).split(",")
+        box[key] = (float(lo), float(hi), int(n))
+    sols, stats = scan(args.w, args.reduced_volume, args.rho, args.c_kappa, box=box,
                        progress=lambda m: print(m, flush=True))
     print(f"w = {args.w:g}, Vhat = {args.reduced_volume:g}: {counts(sols)}; "
           f"{stats['seconds']:.1f} s CPU")
@@ -328,12 +337,12 @@ def main(argv=None):
         for s, r in fem_check(sols, args.w, args.reduced_volume):
             fem[id(s)] = r
     print(f"{'kappa0':>10} {'p0':>12} {'p_ext':>12} {'L':>8} {'necks':>5} {'embedded':>8} "
-          f"{'self-int':>8} {'axis':>5} {'class':>11}" + (f" {'FEM p0':>14} {'|dp0|':>8} {'FEM class':>11}"
+          f"{'self-int':>8} {'axis':>5} {'neck r':>7} {'class':>11}" + (f" {'FEM p0':>14} {'|dp0|':>8} {'FEM class':>11}"
                                              if args.fem else ""))
     for s in sols:
         line = (f"{s['kappa0']:10.5f} {s['p0']:12.6f} {s['p_ext']:12.5f} {s['length']:8.4f} "
                 f"{s['necks']:5d} {str(s['embedded']):>8} {str(s['self_intersecting']):>8} "
-                f"{str(s['crosses_axis']):>5} {s['class']:>11}")
+                f"{str(s['crosses_axis']):>5} {s['neck_r']:7.4f} {s['class']:>11}")
         if args.fem:
             r = fem[id(s)]
             line += (f" {r.p0 if r.converged else float('nan'):14.8f} "

@@ -28,7 +28,7 @@ def test_the_scan_finds_fig5s_dumbbell(scanned):
     t = TABLES["fig5_dumbbell_I"]
     p0, pe = t["p0"][t["Vhat"].index(0.48)], t["p_ext"][t["Vhat"].index(0.48)]
     hits = [s for s in scanned if abs(s["p0"] - p0) < 0.05 and abs(s["p_ext"] - pe) < 0.05]
-    assert len(hits) == 1 and hits[0]["embedded"]
+    assert len(hits) == 1 and hits[0]["embedded"] and hits[0]["class"] == "prolate"
 
 
 def test_every_embedded_scanned_solution_is_an_fem_solution(scanned):

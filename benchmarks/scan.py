@@ -13,26 +13,33 @@ at (w, Vhat, c_kappa, rho, A) are the roots of
 
 three equations in three unknowns. The scan:
 
-1. a box of q (kappa0 in [-K, K], p0 in [P0min, P0max], p_ext in [Pmin, Pmax]) on a grid,
+1. a box of q (DEFAULT_BOX, or --kappa0, --p0, --p-ext) on an equispaced grid,
    each grid point shot at once by a vectorised classical Runge-Kutta method of fixed
    step (a trajectory that reaches r <= 0, |kappa| > 1e3 or s > 10 R before the half
    area is invalid);
 2. every grid cell whose eight corners are valid and in which each of the three
    components of F takes both signs is a candidate;
-3. each candidate is refined by MINPACK's hybrid Newton on the accurate shooting
-   (DOP853, rtol 1e-11), from the cell's corner of least |F|; the converged roots, made
-   distinct, are the solutions.
+3. from each candidate cell's corner of least |F|, Newton's method on the coarse F (all
+   candidates at once, a finite-difference Jacobian, damped steps); the distinct coarse
+   roots are polished by MINPACK's hybrid method on the accurate shooting (DOP853, rtol
+   1e-10) and kept when |F| < 1e-8 there; these are the solutions.
 
 Each solution's full profile (the half profile and its mirror image) gets the shape
 diagnostics of fenics_membrane/diagnostics.py: necks, self-intersection, axis crossing
 (a trajectory that reaches the axis before the half area is discarded, so a scanned
 solution never crosses the axis: the count is 0 by construction), and neck_closing when a
 neck is narrower than diagnostics.NECK_CLOSED * R (such a neck, r of about 0.01 R, is
-not resolved by the FEM's uniform mesh of 96 P4 cells, whose p0 then differs by 1e-2).
+not resolved by the FEM's uniform mesh of 96 to 384 P4 cells, whose p0 then differs by
+1e-2).
 
-The scan is only as complete as its box and grid: a root in a cell where a component of F
-changes sign twice is missed. `python3 benchmarks/scan.py --w 4 --reduced-volume 0.48`
-prints the table.
+The scan is only as complete as its box and grid, and the shooting map is exponentially
+sensitive: for Fig. 5's dumbbell cos psi at the half area changes sign over 0.25 in
+kappa(0) and 0.5 in p0, so the default grid misses it (a finer box around it finds it,
+tests/test_scan.py). A root in a cell where a component of F changes sign twice is missed.
+
+    python3 benchmarks/scan.py --w 4 --reduced-volume 0.48 [--fem] [--kappa0 LO,HI,N ...]
+
+prints the table (--fem: and the FEM's p0 from each scanned profile).
 """
 
 import argparse
@@ -154,7 +161,7 @@ def coarse_residuals(sh, k0, p0, pe, h=0.01, s0=0.02):
         while live.any() and s < sh.smax:
             idx = np.flatnonzero(live)
             yl = y[:, idx]
-            a, b, e = p0[idx], pe[idx], None
+            a, b = p0[idx], pe[idx]
             k1 = _rhs(yl, a, b, W, sh.c)
             k2_ = _rhs(yl + 0.5 * h * k1, a, b, W, sh.c)
             k3 = _rhs(yl + 0.5 * h * k2_, a, b, W, sh.c)
@@ -169,7 +176,6 @@ def coarse_residuals(sh, k0, p0, pe, h=0.01, s0=0.02):
                 out[:, idx[done]] = yl[:, done] + t * (yn[:, done] - yl[:, done])
             y[:, idx] = yn
             live[idx[done | bad]] = False
-            del e
     F = np.stack([np.cos(out[0]), out[3], (out[5] - sh.V / 2) / sh.V])
     valid = np.isfinite(F).all(axis=0)
     return F.reshape((3,) + shape), valid.reshape(shape)
@@ -229,8 +235,36 @@ def candidates(F, valid):
 DEFAULT_BOX = {"kappa0": (-8.0, 12.0, 41), "p0": (-20.0, 60.0, 41), "p_ext": (-400.0, 50.0, 46)}
 
 
-def scan(w, vhat, rho=1.0, c_kappa=1.0, area=4 * math.pi, box=None, h=0.01, progress=None):
-    """The up-down symmetric equilibria found in the box. Returns (solutions, stats)."""
+def subdivide(sh, lower, width, h):
+    """Each candidate cell (lower corner, common width) cut in eight: the sub-cells that
+    pass the sign test, their width, and each one's corner of least |F|."""
+    n = len(lower)
+    g = np.arange(3) / 2
+    off = np.stack(np.meshgrid(g, g, g, indexing="ij"), axis=-1) * width
+    pts = lower[:, None, None, None, :] + off[None]
+    F, valid = coarse_residuals(sh, pts[..., 0], pts[..., 1], pts[..., 2], h=h)
+    norm = np.where(valid, np.sqrt((F**2).sum(axis=0)), np.inf)
+    new_lower, starts = [], []
+    for a in (0, 1):
+        for b in (0, 1):
+            for c in (0, 1):
+                sub = (slice(None), slice(a, a + 2), slice(b, b + 2), slice(c, c + 2))
+                ok = valid[sub].reshape(n, 8).all(axis=1)
+                for comp in F:
+                    v = comp[sub].reshape(n, 8)
+                    ok &= (v > 0).any(axis=1) & (v < 0).any(axis=1)
+                best = np.argmin(norm[sub].reshape(n, 8), axis=1)
+                new_lower.append(lower[ok] + np.array([a, b, c]) * width / 2)
+                starts.append(pts[sub].reshape(n, 8, 3)[ok, best[ok]])
+    return np.concatenate(new_lower), width / 2, np.concatenate(starts)
+
+
+def scan(w, vhat, rho=1.0, c_kappa=1.0, area=4 * math.pi, box=None, h=0.01, refine=0,
+         progress=None):
+    """The up-down symmetric equilibria found in the box. Returns (solutions, stats).
+
+    refine: how many times each candidate cell is cut in eight (sub-cells that pass the
+    sign test again are kept) before Newton starts from them."""
     box = dict(DEFAULT_BOX, **(box or {}))
     t0 = time.process_time()
     sh = HalfShooting(vhat, w=w, rho=rho, c_kappa=c_kappa, area=area, rtol=1e-10)
@@ -248,7 +282,15 @@ def scan(w, vhat, rho=1.0, c_kappa=1.0, area=4 * math.pi, box=None, h=0.01, prog
     for cell in cells:
         best = min(corners, key=lambda cr: norm[tuple(cell + cr)])
         q0.append([axes[d][cell[d] + best[d]] for d in range(3)])
-    q = newton_coarse(sh, np.array(q0).reshape(-1, 3), h)
+    q0 = np.array(q0).reshape(-1, 3)
+    lower = np.array([[axes[d][c[d]] for d in range(3)] for c in cells]).reshape(-1, 3)
+    width = np.array([ax[1] - ax[0] for ax in axes])
+    for level in range(refine):
+        lower, width, q0 = subdivide(sh, lower, width, h)
+        if progress:
+            progress(f"refinement {level + 1}: {len(lower)} candidate cells, "
+                     f"{time.process_time() - t0:.1f} s")
+    q = newton_coarse(sh, q0, h)
     # distinct coarse roots, then each polished on the accurate shooting
     scale = np.array([1.0, 1.0, 10.0])
     sols = []
@@ -283,7 +325,7 @@ def scan(w, vhat, rho=1.0, c_kappa=1.0, area=4 * math.pi, box=None, h=0.01, prog
     out.sort(key=lambda s: s["p0"])
     stats = {"grid": list(K0.shape), "valid": int(valid.sum()), "candidates": len(cells),
              "grid_seconds": t_grid, "seconds": time.process_time() - t0,
-             "box": box, "step": h}
+             "box": box, "step": h, "refine": refine}
     return out, stats
 
 
@@ -296,18 +338,25 @@ def counts(solutions):
             "embedded_neck_closing": closing}
 
 
-def fem_check(solutions, w, vhat, cells=96, degree=4):
+def fem_check(solutions, w, vhat, cells=(96, 192, 384), degree=4, tol=1e-6):
     """Solve the FEM from each scanned profile (imports fenics_membrane, so dolfinx).
 
-    Returns a list of (scanned solution, FEM Result)."""
+    On each mesh of `cells` in turn, started from the previous mesh's solution, until p0
+    agrees with the scan's to tol * max(1, |p0|) (thin necks need the finer meshes; the
+    FEM error falls as h^8). Returns a list of (scanned solution, FEM Result)."""
     sys.path.insert(0, str(ROOT))
     from fenics_membrane import Scene, solve
     from fenics_membrane import guesses
-    scene = Scene(reduced_volume=vhat, w=w, cells=cells, degree=degree)
+    cells = (cells,) if isinstance(cells, int) else tuple(cells)
     out = []
     for s in solutions:
         g = guesses.from_profile(s["profile"], s["length"], s["p0"], s["p_ext"], w)
-        out.append((s, solve(scene, g)))
+        for n in cells:
+            r = solve(Scene(reduced_volume=vhat, w=w, cells=n, degree=degree), g)
+            if not r.converged or abs(r.p0 - s["p0"]) < tol * max(1, abs(s["p0"])):
+                break
+            g = r
+        out.append((s, r))
     return out
 
 
@@ -321,6 +370,8 @@ def main(argv=None):
         lo, hi, n = DEFAULT_BOX[key]
         p.add_argument(name, metavar="LO,HI,N", default=f"{lo:g},{hi:g},{n}",
                        help=f"the grid of {key} (default {lo:g},{hi:g},{n})")
+    p.add_argument("--refine", type=int, default=0,
+                   help="cut every candidate cell in eight this many times (default 0)")
     p.add_argument("--fem", action="store_true",
                    help="solve the FEM from every scanned profile and compare p0")
     args = p.parse_args(argv)
@@ -329,6 +380,7 @@ def main(argv=None):
         lo, hi, n = getattr(args, key).split(",")
         box[key] = (float(lo), float(hi), int(n))
     sols, stats = scan(args.w, args.reduced_volume, args.rho, args.c_kappa, box=box,
+                       refine=args.refine,
                        progress=lambda m: print(m, flush=True))
     print(f"w = {args.w:g}, Vhat = {args.reduced_volume:g}: {counts(sols)}; "
           f"{stats['seconds']:.1f} s CPU")
@@ -337,7 +389,7 @@ def main(argv=None):
         for s, r in fem_check(sols, args.w, args.reduced_volume):
             fem[id(s)] = r
     print(f"{'kappa0':>10} {'p0':>12} {'p_ext':>12} {'L':>8} {'necks':>5} {'embedded':>8} "
-          f"{'self-int':>8} {'axis':>5} {'neck r':>7} {'class':>11}" + (f" {'FEM p0':>14} {'|dp0|':>8} {'FEM class':>11}"
+          f"{'self-int':>8} {'axis':>5} {'neck r':>7} {'class':>11}" + (f" {'FEM p0':>14} {'|dp0|':>8} {'cells':>5} {'FEM class':>11}"
                                              if args.fem else ""))
     for s in sols:
         line = (f"{s['kappa0']:10.5f} {s['p0']:12.6f} {s['p_ext']:12.5f} {s['length']:8.4f} "
@@ -346,7 +398,7 @@ def main(argv=None):
         if args.fem:
             r = fem[id(s)]
             line += (f" {r.p0 if r.converged else float('nan'):14.8f} "
-                     f"{abs(r.p0 - s['p0']):8.1e} {r.klass!s:>11}")
+                     f"{abs(r.p0 - s['p0']):8.1e} {r.cells:5d} {r.klass!s:>11}")
         print(line)
 
 

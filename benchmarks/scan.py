@@ -338,7 +338,7 @@ def counts(solutions):
             "embedded_neck_closing": closing}
 
 
-def fem_check(solutions, w, vhat, cells=(96, 192, 384), degree=4, tol=1e-6):
+def fem_check(solutions, w, vhat, cells=(96, 192, 384, 768), degree=4, tol=1e-6):
     """Solve the FEM from each scanned profile (imports fenics_membrane, so dolfinx).
 
     On each mesh of `cells` in turn, started from the previous mesh's solution, until p0
@@ -353,9 +353,10 @@ def fem_check(solutions, w, vhat, cells=(96, 192, 384), degree=4, tol=1e-6):
         g = guesses.from_profile(s["profile"], s["length"], s["p0"], s["p_ext"], w)
         for n in cells:
             r = solve(Scene(reduced_volume=vhat, w=w, cells=n, degree=degree), g)
-            if not r.converged or abs(r.p0 - s["p0"]) < tol * max(1, abs(s["p0"])):
+            if r.converged and abs(r.p0 - s["p0"]) < tol * max(1, abs(s["p0"])):
                 break
-            g = r
+            if r.converged:
+                g = r
         out.append((s, r))
     return out
 

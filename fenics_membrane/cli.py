@@ -771,7 +771,10 @@ def _interrupt(signum, frame):
     the run stops at the next point of a branch, on every rank together (_stop_here);
     a second signal stops at once."""
     from mpi4py import MPI
+
+    from . import interrupt
     if MPI.COMM_WORLD.size == 1 or _PENDING[0]:
+        interrupt.pending = True
         raise KeyboardInterrupt
     _PENDING[0] = True
 
@@ -786,11 +789,13 @@ def _stop_here(comm):
 
 def _on_sigterm():
     """SIGTERM (what mpirun sends its ranks on Ctrl-C, and kill's default) is handled as
-    Ctrl-C, and on several ranks SIGINT as well (see _interrupt): a branch saves its
-    converged points. Returns the previous handlers."""
+    Ctrl-C, and SIGINT by the same handler (see _interrupt; it also marks the interrupt for
+    the solver, interrupt.py): a branch saves its converged points. Returns the previous
+    handlers."""
     from mpi4py import MPI
-    _PENDING[0] = False
-    sigs = [signal.SIGTERM] + ([signal.SIGINT] if MPI.COMM_WORLD.size > 1 else [])
+    from . import interrupt
+    _PENDING[0] = interrupt.pending = False
+    sigs = [signal.SIGTERM, signal.SIGINT]
     try:
         return {s: signal.signal(s, _interrupt) for s in sigs}
     except ValueError:  # not the main thread

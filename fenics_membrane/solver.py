@@ -711,7 +711,13 @@ class ShapeSolver:
             self._floor = ROUNDOFF * self.n_global**1.5 * scale
         self.comm.Barrier()
         t0 = time.perf_counter()
-        self.snes.solve(None, self.X)
+        try:
+            self.snes.solve(None, self.X)
+        except PETSc.Error:
+            from . import interrupt
+            if interrupt.pending:  # Ctrl-C inside a callback, turned into a PETSc error
+                raise KeyboardInterrupt from None
+            raise
         seconds = self.comm.allreduce(time.perf_counter() - t0, op=MPI.MAX)
         self._set_from(self.X)
         reason = self.snes.getConvergedReason()

@@ -480,6 +480,10 @@ def attach(obj, modes=4, comm=MPI.COMM_WORLD, grading=0.0, n_eigs=4):
     solver = st = None
     for p in points:
         p.stability = None
+        if p.converged and p.reason == "SPHERE_AT_VHAT_1":  # its discrete Vhat is below 1
+            p.notes.append("stability: not computed at Vhat = 1 (the sphere, the only shape "
+                           "of its area and volume)")
+            continue
         if not p.converged or p.reduced_volume >= 1 - 1e-9:
             continue
         scene = Scene(reduced_volume=p.reduced_volume, w=p.w, rho=p.rho, c_kappa=p.c_kappa,

@@ -1,0 +1,30 @@
+"""Adversarial review of the stability, robustness and packaging features (serial).
+
+Each test pins one defect found by trying the new features as a user would; the commit that
+adds it fixes it.
+"""
+
+import subprocess
+import sys
+
+from conftest import ROOT
+
+
+def cli(*args, cwd=ROOT):
+    return subprocess.run([sys.executable, "-m", "fenics_membrane", *args], cwd=cwd,
+                          capture_output=True, text=True, timeout=300)
+
+
+def test_stability_at_the_sphere_is_not_a_failed_solve():
+    """solve --reduced-volume 1 --stability: the sphere (Vhat of the discrete sphere
+    0.999996 on 16 cells) is skipped as the sphere, not re-solved until DIVERGED_MAX_IT
+    and reported as a solve that did not converge."""
+    from fenics_membrane import Scene, solve
+    from fenics_membrane.stability import attach
+    res = solve(Scene(reduced_volume=1.0, cells=16, degree=2))
+    assert res.converged and res.reason == "SPHERE_AT_VHAT_1"
+    attach(res, modes=1)
+    assert res.stability is None
+    text = " ".join(res.notes)
+    assert "did not converge" not in text, text
+    assert "stability" in text and "sphere" in text, text

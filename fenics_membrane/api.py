@@ -197,7 +197,7 @@ def result_of(solver: ShapeSolver, converged, reason, its, seconds, notes=()):
         vhat = math.nan
     else:
         vhat = 3 * volume / (4 * math.pi * (area / (4 * math.pi)) ** 1.5)
-    if converged and not abs(closure) < CLOSURE_TOL:
+    if converged and reason != "SPHERE_AT_VHAT_1" and not abs(closure) < CLOSURE_TOL:
         # Newton solved every other equation, but the redundant one fails: not a closed
         # smooth shape (e.g. a cone at the far pole), a spurious discrete solution
         converged, reason = False, "CLOSURE_FAILED"

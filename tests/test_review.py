@@ -28,3 +28,13 @@ def test_stability_at_the_sphere_is_not_a_failed_solve():
     text = " ".join(res.notes)
     assert "did not converge" not in text, text
     assert "stability" in text and "sphere" in text, text
+
+
+def test_sphere_on_a_coarse_mesh_is_not_a_spurious_solution():
+    """solve --reduced-volume 1 --cells 8: the sphere is exact (no Newton step); its
+    interpolation's closure residual, 1.6e-5 on P2/8, is not 'Newton converged to a
+    spurious discrete solution' (which made it NOT CONVERGED, CLOSURE_FAILED, exit 1)."""
+    from fenics_membrane import Scene, solve
+    res = solve(Scene(reduced_volume=1.0, cells=8, degree=2))
+    assert res.converged and res.reason == "SPHERE_AT_VHAT_1", res.summary()
+    assert not any("spurious" in n for n in res.notes), res.notes

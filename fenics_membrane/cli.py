@@ -498,6 +498,9 @@ def _run(args, comm):
                              f"got {args.modes}")
     elif getattr(args, "stability", False):
         args.modes = 4
+    if getattr(args, "stability", False) and args.c_kappa == 0:
+        raise InputError("--stability needs --c-kappa > 0: without bending the discrete second "
+                         "variation has spurious modes (its index depends on the mesh)")
     guess = api.load_start(args.start) if args.start else args.guess
     if args.guess_harmonics:
         guess = _harmonics(args.guess_harmonics, scene.area)

@@ -484,6 +484,10 @@ def attach(obj, modes=4, comm=MPI.COMM_WORLD, grading=0.0, n_eigs=4):
             p.notes.append("stability: not computed at Vhat = 1 (the sphere, the only shape "
                            "of its area and volume)")
             continue
+        if p.converged and p.c_kappa == 0:  # see cli.py: the index depends on the mesh
+            p.notes.append("stability: not computed at c_kappa = 0 (without bending the "
+                           "discrete second variation has spurious modes)")
+            continue
         if not p.converged or p.reduced_volume >= 1 - 1e-9:
             continue
         scene = Scene(reduced_volume=p.reduced_volume, w=p.w, rho=p.rho, c_kappa=p.c_kappa,

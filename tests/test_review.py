@@ -38,3 +38,21 @@ def test_sphere_on_a_coarse_mesh_is_not_a_spurious_solution():
     res = solve(Scene(reduced_volume=1.0, cells=8, degree=2))
     assert res.converged and res.reason == "SPHERE_AT_VHAT_1", res.summary()
     assert not any("spurious" in n for n in res.notes), res.notes
+
+
+def test_stability_of_the_pure_fluid_is_refused():
+    """c_kappa = 0 (the pure fluid): without bending the discrete second variation has a
+    spurious mesh-dependent eigenvalue (m = 0 at Vhat = 0.75, w = 1: 6.0, 2.6, 0.85, -0.19
+    on P2 with 16, 64, 256, 1024 cells; -2.4 on P1/128), so the index depends on the mesh.
+    --stability refuses it as bad input, before any solve; the API leaves it None, with a
+    note."""
+    p = cli("solve", "--reduced-volume", "0.75", "--c-kappa", "0", "--w", "1", "--cells", "16",
+            "--stability")
+    assert p.returncode == 2 and p.stderr.count("\n") == 1, p.stderr
+    assert "--stability" in p.stderr and "c-kappa" in p.stderr and not p.stdout, p.stderr
+    from fenics_membrane import Scene, solve
+    from fenics_membrane.stability import attach
+    res = solve(Scene(reduced_volume=0.75, c_kappa=0.0, w=1.0, cells=16))
+    assert res.converged
+    attach(res, modes=0)
+    assert res.stability is None and any("c_kappa = 0" in n for n in res.notes), res.notes

@@ -122,8 +122,9 @@ class Stability:
         """Read the solver's current state (unit scale, A = 4 pi)."""
         s = self.solver
         R, re = s.R, s.reals
-        self.L.value, self.p0.value = re["L"] / R, re["p0"] * R**2
-        self.p_ext.value, self.w.value = re["p_ext"] * R**3, re["w"] * R**2
+        K = s.K  # the unit scale has c_kappa = 1: p0, p_ext and rho divided by c_kappa
+        self.L.value, self.p0.value = re["L"] / R, re["p0"] * R**2 / K
+        self.p_ext.value, self.w.value = re["p_ext"] * R**3 / K, re["w"] * R**2
         self.rho.value, self.ck.value = s.unit.rho, s.unit.c_kappa
         prof = s.profile()
         t, zn = prof["s"] / re["L"], prof["z"] / R
@@ -138,7 +139,7 @@ class Stability:
         in the scene's units."""
         I_zz = self._scalar(self.scalar_forms["I_zz"])
         I_xx = I_zz / 2 + self._scalar(self.scalar_forms["z2"])
-        R4 = self.solver.R**4
+        R4 = self.solver.R**4 * self.solver.K
         return {"I_zz": I_zz * R4, "I_xx": I_xx * R4}
 
     # -- the mode-m system --------------------------------------------------------------
@@ -168,7 +169,7 @@ class Stability:
         bcs = self._set_mode(m)
         w, rho = float(self.w.value), float(self.rho.value)
         inertia = self.inertia()
-        R4 = self.solver.R**4
+        R4 = self.solver.R**4 * self.solver.K
         I_zz, I_xx = inertia["I_zz"] / R4, inertia["I_xx"] / R4
         out = []
         if m == 0:
@@ -351,7 +352,7 @@ class Stability:
         u = u / u[np.argmax(np.abs(u))]
         for A in (K, M, vecs[0]):
             A.destroy()
-        return {"eigenvalue": vals[0] / self.solver.R**4,
+        return {"eigenvalue": vals[0] * self.solver.K / self.solver.R**4,
                 "s": t[order] * self.solver.reals["L"], "u": u * self.solver.R}
 
     def mode(self, m, fixed="w", n_eigs=4, area=True, tilt=None, neutral=True):
@@ -363,7 +364,7 @@ class Stability:
         K.destroy()
         M.destroy()
         neutral = sum(name in ("axial", "translation", "tilt") for name in names)
-        R4 = self.solver.R**4
+        R4 = self.solver.R**4 / self.solver.K
         return {"index": int(index), "eigenvalues": [float(x / R4) for x in eig],
                 "neutral": int(neutral), "zero_pivots": int(zero)}
 
@@ -414,7 +415,7 @@ class Stability:
         closed = w**2 * (I["I_zz"] - I["I_xx"])
         if fixed == "J":
             closed *= I["I_zz"] / I["I_xx"]
-        return q * self.solver.R**2, closed
+        return q * self.solver.R**2 * self.solver.K, closed
 
 
 def stability(solver, modes=4, n_eigs=4, jit=None, st=None):

@@ -56,3 +56,23 @@ def test_stability_of_the_pure_fluid_is_refused():
     assert res.converged
     attach(res, modes=0)
     assert res.stability is None and any("c_kappa = 0" in n for n in res.notes), res.notes
+
+
+def test_stability_scales_with_c_kappa():
+    """The shape at (c_kappa, w) = (4, 2) is that of (1, 1), with p0 and p_ext times 4; so
+    is its second variation: eigenvalues times 4, the same indices. The stability read p0
+    and p_ext in the scene's units but c_kappa at the unit scale (1): at c_kappa = 4 the
+    oblate's m = 0 eigenvalue was -111 for 4 x 62.6, index 1 for 0."""
+    from fenics_membrane import Scene, solve
+    from fenics_membrane.stability import attach
+    out = []
+    for ck, w in ((1.0, 1.0), (4.0, 2.0)):
+        res = solve(Scene(reduced_volume=0.75, c_kappa=ck, w=w, cells=16))
+        assert res.converged
+        out.append(attach(res, modes=2).stability)
+    a, b = out
+    for fixed in ("fixed_w", "fixed_J"):
+        for m in ("0", "1", "2"):
+            assert b[fixed][m]["index"] == a[fixed][m]["index"], (fixed, m)
+            for x, y in zip(a[fixed][m]["eigenvalues"], b[fixed][m]["eigenvalues"]):
+                assert abs(y - 4 * x) < 1e-6 * abs(4 * x), (fixed, m, x, y)

@@ -606,6 +606,10 @@ def _arclength(scene, name, start, stop, ds, guess, amplitude, comm, max_points,
                 end = result_of(solver, *solver.solve())
                 points.append(end)
                 completed = end.converged
+            else:
+                points[-1].notes.append(
+                    f"arclength continuation stopped: the branch left [{lo:.6g}, {hi:.6g}] at "
+                    f"{name} = {v2:.6g} (past a fold it runs back), so --to was not reached")
             break
         points.append(res)
         sampled.append(v2)

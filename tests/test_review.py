@@ -76,3 +76,17 @@ def test_stability_scales_with_c_kappa():
             assert b[fixed][m]["index"] == a[fixed][m]["index"], (fixed, m)
             for x, y in zip(a[fixed][m]["eigenvalues"], b[fixed][m]["eigenvalues"]):
                 assert abs(y - 4 * x) < 1e-6 * abs(4 * x), (fixed, m, x, y)
+
+
+def test_arclength_says_why_it_stopped_past_a_fold(tmp_path):
+    """An arclength branch that turns at a fold and runs back out of [--from, --to] ends
+    NOT completed (exit 1): stderr says why (it printed no reason at all)."""
+    start = tmp_path / "stoma.json"
+    p = cli("solve", "--reduced-volume", "0.59", "--guess-harmonics", "2:-0.2,3:0.2",
+            "--cells", "32", "--degree", "4", "--json", str(start))
+    assert p.returncode == 0, p.stderr
+    p = cli("branch", "--method", "arclength", "--from", "0.64", "--to", "0.68", "--step",
+            "0.01", "--cells", "32", "--degree", "4", "--start", str(start))
+    assert p.returncode == 1 and "NOT completed" in p.stdout, p.stdout + p.stderr
+    assert "fold: the branch turns at reduced_volume = 0.6608" in p.stdout, p.stdout
+    assert "left" in p.stderr and "--to" in p.stderr, p.stderr

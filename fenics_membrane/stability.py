@@ -504,6 +504,9 @@ def attach(obj, modes=4, comm=MPI.COMM_WORLD, grading=0.0, n_eigs=4):
             continue
         st = st or Stability(solver)
         p.stability, _ = stability(solver, modes, n_eigs, st=st)
+        if "p_ext" in p.fixed:
+            p.notes.append("stability: at fixed area and volume (the given p_ext fixed the "
+                           "shape; the second variation at fixed p_ext, V free, is not computed)")
     return obj
 
 

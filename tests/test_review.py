@@ -90,3 +90,16 @@ def test_arclength_says_why_it_stopped_past_a_fold(tmp_path):
     assert p.returncode == 1 and "NOT completed" in p.stdout, p.stdout + p.stderr
     assert "fold: the branch turns at reduced_volume = 0.6608" in p.stdout, p.stdout
     assert "left" in p.stderr and "--to" in p.stderr, p.stderr
+
+
+def test_stability_under_a_given_pressure_says_its_constraint():
+    """solve --p-ext P --stability: the second variation binds the volume (fixed A and V,
+    as the issue's contract has it), not the given pressure; the result says so rather
+    than passing the fixed-volume index off as the pressure-controlled one."""
+    from fenics_membrane import Scene, solve
+    from fenics_membrane.stability import attach
+    res = solve(Scene(reduced_volume=0.75, p_ext=-14.0, cells=16))
+    assert res.converged and "p_ext" in res.fixed
+    attach(res, modes=0)
+    assert res.stability is not None
+    assert any("fixed area and volume" in n and "p_ext" in n for n in res.notes), res.notes

@@ -139,7 +139,7 @@ def _with_stability(args, obj, comm, quiet):
     if not getattr(args, "stability", False):
         return
     from . import stability
-    stability.attach(obj, args.modes, comm, args.grading)
+    stability.attach(obj, args.modes, comm, args.grading, after_point=lambda: _stop_here(comm))
     if not quiet:
         for res in getattr(obj, "points", [obj]):
             print(stability.summary(res))
@@ -574,7 +574,16 @@ def _branch(args, api, scene, guess, comm, quiet):
             print(fold["note"])
         print(f"branch {'completed' if br.completed else 'NOT completed'}: "
               f"{len(br.points)} points")
-    _with_stability(args, br, comm, quiet)
+    try:
+        _with_stability(args, br, comm, quiet)
+    except KeyboardInterrupt:  # the points are converged: save them, as above
+        saved = " and ".join(p for p in (_save(api.save_json, br, args.json, False, comm, False),
+                                         _save(api.save_csv, br, args.csv, False, comm, False))
+                             if p)
+        _say(comm, f"interrupted in the stability analysis: {len(br.points)} points"
+                   + (f" saved to {saved} (stability null where not computed)" if saved
+                      else " (nothing saved: no --json, --csv)"))
+        return 130
     _notes(br.points, comm)
     _write_branch(args, api, br, comm)
     return 0 if br.completed else 1

@@ -466,13 +466,14 @@ def principal_moments(profile, rho, degree):
     return {"I_zz": float(I_zz), "I_xx": float(I_zz / 2 + 2 * math.pi * rho * z2)}
 
 
-def attach(obj, modes=4, comm=MPI.COMM_WORLD, grading=0.0, n_eigs=4):
+def attach(obj, modes=4, comm=MPI.COMM_WORLD, grading=0.0, n_eigs=4, after_point=None):
     """Set .stability (the JSON contract) on a Result or on every point of a Branch.
 
     Each converged point is solved again on its own mesh from its profile (Newton
     converges in one or two steps: the profile holds the P_k nodes) and its second
     variation is computed there. Points that did not converge, and the sphere (Vhat = 1,
-    where the area and volume constraints are dependent), get None.
+    where the area and volume constraints are dependent), get None. after_point() is
+    called after each point (the CLI's safe point for an interrupt on several ranks).
     """
     from .api import solve
     from .scene import Scene
@@ -480,6 +481,8 @@ def attach(obj, modes=4, comm=MPI.COMM_WORLD, grading=0.0, n_eigs=4):
     points = obj.points if hasattr(obj, "points") else [obj]
     solver = st = None
     for p in points:
+        if after_point and p is not points[0]:
+            after_point()
         p.stability = None
         if p.converged and p.reason == "SPHERE_AT_VHAT_1":  # its discrete Vhat is below 1
             p.notes.append("stability: not computed at Vhat = 1 (the sphere, the only shape "

@@ -103,3 +103,33 @@ def test_stability_under_a_given_pressure_says_its_constraint():
     attach(res, modes=0)
     assert res.stability is not None
     assert any("fixed area and volume" in n and "p_ext" in n for n in res.notes), res.notes
+
+
+def test_ctrl_c_in_the_stability_analysis_saves_the_branch(tmp_path):
+    """SIGINT while branch --stability computes the second variations (the bulk of such a
+    run) saves the converged points, as an interrupt of the continuation does; it lost
+    them all (exit 130, nothing written)."""
+    import json
+    import os
+    import signal
+    path = tmp_path / "b.json"
+    env = dict(os.environ, PYTHONUNBUFFERED="1")
+    env = {k: v for k, v in env.items() if not k.startswith(("OMPI_", "PMIX_"))}
+    p = subprocess.Popen([sys.executable, "-m", "fenics_membrane", "branch", "--from", "0.9",
+                          "--to", "0.7", "--step", "0.05", "--cells", "16", "--stability",
+                          "--modes", "64", "--json", str(path)], cwd=ROOT, env=env,
+                         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    for line in p.stdout:
+        if line.startswith("branch completed"):
+            break
+    p.send_signal(signal.SIGINT)
+    try:
+        out, err = p.communicate(timeout=120)
+    except subprocess.TimeoutExpired:
+        p.kill()
+        raise
+    lines = [e for e in err.splitlines() if e.startswith("fenics-membrane")]
+    assert p.returncode == 130 and len(lines) == 1 and "interrupted" in lines[0], err
+    d = json.loads(path.read_text())
+    assert len(d["points"]) == 5 and all(q["converged"] for q in d["points"])
+    assert d["points"][-1]["stability"] is None  # not reached

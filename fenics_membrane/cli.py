@@ -504,7 +504,8 @@ def _run(args, comm):
     guess = api.load_start(args.start) if args.start else args.guess
     if args.guess_harmonics:
         guess = _harmonics(args.guess_harmonics, scene.area)
-    if args.start and abs(guess.area / scene.area - 1) > 1e-12 and comm.rank == 0 and not quiet:
+    # 1e-9: a converged start's area holds to its own checks' tolerance, not to 1e-12
+    if args.start and abs(guess.area / scene.area - 1) > 1e-9 and comm.rank == 0 and not quiet:
         print(f"fenics-membrane: note: --start {args.start} has area {guess.area:.6g}: "
               f"rescaled to {scene.area:.6g} (the scaling remark, README)", file=sys.stderr)
     if args.command == "solve":

@@ -133,3 +133,21 @@ def test_ctrl_c_in_the_stability_analysis_saves_the_branch(tmp_path):
     d = json.loads(path.read_text())
     assert len(d["points"]) == 5 and all(q["converged"] for q in d["points"])
     assert d["points"][-1]["stability"] is None  # not reached
+
+
+def test_no_rescaling_note_for_a_start_at_round_off_of_the_area(tmp_path, capsys):
+    """A start whose area differs from the scene's by round-off (an arclength point had
+    12.566370614334584 for 4 pi, 2e-12 relative) is not announced as 'has area 12.5664:
+    rescaled to 12.5664'."""
+    import json
+    from fenics_membrane import cli
+    path = tmp_path / "s.json"
+    assert cli.main(["solve", "--reduced-volume", "0.75", "--cells", "16", "--json", str(path),
+                     "--quiet"]) == 0
+    d = json.loads(path.read_text())
+    d["area"] *= 1 + 2e-11
+    path.write_text(json.dumps(d))
+    capsys.readouterr()
+    assert cli.main(["solve", "--reduced-volume", "0.75", "--cells", "16", "--start", str(path)]) == 0
+    err = capsys.readouterr().err
+    assert "rescaled" not in err, err

@@ -506,7 +506,13 @@ def attach(obj, modes=4, comm=MPI.COMM_WORLD, grading=0.0, n_eigs=4, after_point
             p.notes.append(f"stability: the re-solve on its mesh did not converge ({again.reason})")
             continue
         st = st or Stability(solver)
-        p.stability, _ = stability(solver, modes, n_eigs, st=st)
+        try:
+            p.stability, _ = stability(solver, modes, n_eigs, st=st)
+        except PETSc.Error as e:  # e.g. P1 on 3 cells: more constraints than a mode has dofs
+            p.notes.append(f"stability: not computed: a factorisation failed (PETSc error "
+                           f"{e.ierr}): too few cells for the modes' constraints? (take more "
+                           f"--cells)")
+            continue
         if "p_ext" in p.fixed:
             p.notes.append("stability: at fixed area and volume (the given p_ext fixed the "
                            "shape; the second variation at fixed p_ext, V free, is not computed)")

@@ -151,3 +151,20 @@ def test_no_rescaling_note_for_a_start_at_round_off_of_the_area(tmp_path, capsys
     assert cli.main(["solve", "--reduced-volume", "0.75", "--cells", "16", "--start", str(path)]) == 0
     err = capsys.readouterr().err
     assert "rescaled" not in err, err
+
+
+def test_stability_on_a_mesh_too_small_for_its_constraints(tmp_path):
+    """P1 on 3 cells: four nodes, and m = 0 has three constraints (A, V, the axial
+    translation), m = 1 two (translation, tilt) on its two inner nodes; the shift-and-invert
+    factorisation is singular. It was an internal error with a PETSc stack, exit 1, and
+    the converged solve's --json was never written. Now: the result is saved, its
+    stability None, and a note says why."""
+    import json
+    out = tmp_path / "r.json"
+    p = cli("solve", "--reduced-volume", "0.75", "--cells", "3", "--degree", "1", "--stability",
+            "--modes", "1", "--json", str(out))
+    assert "internal error" not in p.stderr and "[0]" not in p.stderr, p.stderr
+    assert p.returncode == 0, p.stderr
+    d = json.loads(out.read_text())
+    assert d["converged"] and d["stability"] is None
+    assert any(n.startswith("stability: not computed") for n in d["notes"]), d["notes"]

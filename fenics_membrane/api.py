@@ -203,7 +203,7 @@ def result_of(solver: ShapeSolver, converged, reason, its, seconds, notes=()):
         vhat = math.nan
     else:
         vhat = 3 * volume / (4 * math.pi * (area / (4 * math.pi)) ** 1.5)
-    if converged and not abs(closure) < CLOSURE_TOL:
+    if converged and reason != "SPHERE_AT_VHAT_1" and not abs(closure) < CLOSURE_TOL:
         # Newton solved every other equation, but the redundant one fails: not a closed
         # smooth shape (e.g. a cone at the far pole), a spurious discrete solution
         converged, reason = False, "CLOSURE_FAILED"
@@ -625,6 +625,10 @@ def _arclength(scene, name, start, stop, ds, guess, amplitude, comm, max_points,
                 end = result_of(solver, *solver.solve())
                 points.append(end)
                 completed = end.converged
+            else:
+                points[-1].notes.append(
+                    f"arclength continuation stopped: the branch left [{lo:.6g}, {hi:.6g}] at "
+                    f"{name} = {v2:.6g} (past a fold it runs back), so --to was not reached")
             break
         points.append(res)
         sampled.append(v2)

@@ -142,7 +142,7 @@ def _with_stability(args, obj, comm, quiet):
     if not getattr(args, "stability", False):
         return
     from . import stability
-    stability.attach(obj, args.modes, comm, args.grading)
+    stability.attach(obj, args.modes, comm, args.grading, after_point=lambda: _stop_here(comm))
     if not quiet:
         for res in getattr(obj, "points", [obj]):
             print(stability.summary(res))
@@ -501,10 +501,14 @@ def _run(args, comm):
                              f"got {args.modes}")
     elif getattr(args, "stability", False):
         args.modes = 4
+    if getattr(args, "stability", False) and args.c_kappa == 0:
+        raise InputError("--stability needs --c-kappa > 0: without bending the discrete second "
+                         "variation has spurious modes (its index depends on the mesh)")
     guess = api.load_start(args.start) if args.start else args.guess
     if args.guess_harmonics:
         guess = _harmonics(args.guess_harmonics, scene.area)
-    if args.start and abs(guess.area / scene.area - 1) > 1e-12 and comm.rank == 0 and not quiet:
+    # 1e-9: a converged start's area holds to its own checks' tolerance, not to 1e-12
+    if args.start and abs(guess.area / scene.area - 1) > 1e-9 and comm.rank == 0 and not quiet:
         print(f"fenics-membrane: note: --start {args.start} has area {guess.area:.6g}: "
               f"rescaled to {scene.area:.6g} (the scaling remark, README)", file=sys.stderr)
     if args.command == "solve":
@@ -574,7 +578,16 @@ def _branch(args, api, scene, guess, comm, quiet):
             print(fold["note"])
         print(f"branch {'completed' if br.completed else 'NOT completed'}: "
               f"{len(br.points)} points")
-    _with_stability(args, br, comm, quiet)
+    try:
+        _with_stability(args, br, comm, quiet)
+    except KeyboardInterrupt:  # the points are converged: save them, as above
+        saved = " and ".join(p for p in (_save(api.save_json, br, args.json, False, comm, False),
+                                         _save(api.save_csv, br, args.csv, False, comm, False))
+                             if p)
+        _say(comm, f"interrupted in the stability analysis: {len(br.points)} points"
+                   + (f" saved to {saved} (stability null where not computed)" if saved
+                      else " (nothing saved: no --json, --csv)"))
+        return 130
     _notes(br.points, comm)
     _write_branch(args, api, br, comm)
     return 0 if br.completed else 1

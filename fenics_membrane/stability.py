@@ -124,8 +124,9 @@ class Stability:
         """Read the solver's current state (unit scale, A = 4 pi)."""
         s = self.solver
         R, re = s.R, s.reals
-        self.L.value, self.p0.value = re["L"] / R, re["p0"] * R**2
-        self.p_ext.value, self.w.value = re["p_ext"] * R**3, re["w"] * R**2
+        K = s.K  # the unit scale has c_kappa = 1: p0, p_ext and rho divided by c_kappa
+        self.L.value, self.p0.value = re["L"] / R, re["p0"] * R**2 / K
+        self.p_ext.value, self.w.value = re["p_ext"] * R**3 / K, re["w"] * R**2
         self.rho.value, self.ck.value = s.unit.rho, s.unit.c_kappa
         if not isinstance(self.c0, float):
             self.c0.value = s.unit.c0
@@ -142,7 +143,7 @@ class Stability:
         in the scene's units."""
         I_zz = self._scalar(self.scalar_forms["I_zz"])
         I_xx = I_zz / 2 + self._scalar(self.scalar_forms["z2"])
-        R4 = self.solver.R**4
+        R4 = self.solver.R**4 * self.solver.K
         return {"I_zz": I_zz * R4, "I_xx": I_xx * R4}
 
     # -- the mode-m system --------------------------------------------------------------
@@ -172,7 +173,7 @@ class Stability:
         bcs = self._set_mode(m)
         w, rho = float(self.w.value), float(self.rho.value)
         inertia = self.inertia()
-        R4 = self.solver.R**4
+        R4 = self.solver.R**4 * self.solver.K
         I_zz, I_xx = inertia["I_zz"] / R4, inertia["I_xx"] / R4
         out = []
         if m == 0:
@@ -355,7 +356,7 @@ class Stability:
         u = u / u[np.argmax(np.abs(u))]
         for A in (K, M, vecs[0]):
             A.destroy()
-        return {"eigenvalue": vals[0] / self.solver.R**4,
+        return {"eigenvalue": vals[0] * self.solver.K / self.solver.R**4,
                 "s": t[order] * self.solver.reals["L"], "u": u * self.solver.R}
 
     def mode(self, m, fixed="w", n_eigs=4, area=True, tilt=None, neutral=True):
@@ -367,7 +368,7 @@ class Stability:
         K.destroy()
         M.destroy()
         neutral = sum(name in ("axial", "translation", "tilt") for name in names)
-        R4 = self.solver.R**4
+        R4 = self.solver.R**4 / self.solver.K
         return {"index": int(index), "eigenvalues": [float(x / R4) for x in eig],
                 "neutral": int(neutral), "zero_pivots": int(zero)}
 
@@ -418,7 +419,7 @@ class Stability:
         closed = w**2 * (I["I_zz"] - I["I_xx"])
         if fixed == "J":
             closed *= I["I_zz"] / I["I_xx"]
-        return q * self.solver.R**2, closed
+        return q * self.solver.R**2 * self.solver.K, closed
 
 
 def stability(solver, modes=4, n_eigs=4, jit=None, st=None):
@@ -469,13 +470,14 @@ def principal_moments(profile, rho, degree):
     return {"I_zz": float(I_zz), "I_xx": float(I_zz / 2 + 2 * math.pi * rho * z2)}
 
 
-def attach(obj, modes=4, comm=MPI.COMM_WORLD, grading=0.0, n_eigs=4):
+def attach(obj, modes=4, comm=MPI.COMM_WORLD, grading=0.0, n_eigs=4, after_point=None):
     """Set .stability (the JSON contract) on a Result or on every point of a Branch.
 
     Each converged point is solved again on its own mesh from its profile (Newton
     converges in one or two steps: the profile holds the P_k nodes) and its second
     variation is computed there. Points that did not converge, and the sphere (Vhat = 1,
-    where the area and volume constraints are dependent), get None.
+    where the area and volume constraints are dependent), get None. after_point() is
+    called after each point (the CLI's safe point for an interrupt on several ranks).
     """
     from .api import solve
     from .scene import Scene
@@ -483,7 +485,17 @@ def attach(obj, modes=4, comm=MPI.COMM_WORLD, grading=0.0, n_eigs=4):
     points = obj.points if hasattr(obj, "points") else [obj]
     solver = st = None
     for p in points:
+        if after_point and p is not points[0]:
+            after_point()
         p.stability = None
+        if p.converged and p.reason == "SPHERE_AT_VHAT_1":  # its discrete Vhat is below 1
+            p.notes.append("stability: not computed at Vhat = 1 (the sphere, the only shape "
+                           "of its area and volume)")
+            continue
+        if p.converged and p.c_kappa == 0:  # see cli.py: the index depends on the mesh
+            p.notes.append("stability: not computed at c_kappa = 0 (without bending the "
+                           "discrete second variation has spurious modes)")
+            continue
         if not p.converged or p.reduced_volume >= 1 - 1e-9:
             continue
         scene = Scene(reduced_volume=p.reduced_volume, w=p.w, rho=p.rho, c_kappa=p.c_kappa,
@@ -498,7 +510,16 @@ def attach(obj, modes=4, comm=MPI.COMM_WORLD, grading=0.0, n_eigs=4):
             p.notes.append(f"stability: the re-solve on its mesh did not converge ({again.reason})")
             continue
         st = st or Stability(solver)
-        p.stability, _ = stability(solver, modes, n_eigs, st=st)
+        try:
+            p.stability, _ = stability(solver, modes, n_eigs, st=st)
+        except PETSc.Error as e:  # e.g. P1 on 3 cells: more constraints than a mode has dofs
+            p.notes.append(f"stability: not computed: a factorisation failed (PETSc error "
+                           f"{e.ierr}): too few cells for the modes' constraints? (take more "
+                           f"--cells)")
+            continue
+        if "p_ext" in p.fixed:
+            p.notes.append("stability: at fixed area and volume (the given p_ext fixed the "
+                           "shape; the second variation at fixed p_ext, V free, is not computed)")
     return obj
 
 

@@ -805,7 +805,6 @@ def _on_sigterm():
     Ctrl-C, and SIGINT by the same handler (see _interrupt; it also marks the interrupt for
     the solver, interrupt.py): a branch saves its converged points. Returns the previous
     handlers."""
-    from mpi4py import MPI
     from . import interrupt
     _PENDING[0] = interrupt.pending = False
     sigs = [signal.SIGTERM, signal.SIGINT]

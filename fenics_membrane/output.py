@@ -29,13 +29,14 @@ def _folder(path):
 def why_not_writable(path):
     """None if path can be written, else the reason (one line)."""
     folder = _folder(path)
-    if os.path.isdir(path):
+    vtx = str(path).endswith(".bp")  # VTX output is a folder, replaced as a whole
+    if os.path.isdir(path) and not vtx:
         return f"cannot write {path}: it is a folder"
     if not os.path.isdir(folder):
         return f"cannot write {path}: no folder {folder}"
     if not os.access(folder, os.W_OK | os.X_OK):
         return f"cannot write {path}: the folder {folder} is not writable"
-    if os.path.exists(path) and not os.path.isfile(path):
+    if os.path.exists(path) and not os.path.isfile(path) and not (vtx and os.path.isdir(path)):
         # a device (/dev/null), fifo or socket: renaming onto it would replace it
         return f"cannot write {path}: not a regular file"
     if os.path.exists(path) and not os.access(path, os.W_OK):

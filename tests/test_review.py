@@ -168,3 +168,13 @@ def test_stability_on_a_mesh_too_small_for_its_constraints(tmp_path):
     d = json.loads(out.read_text())
     assert d["converged"] and d["stability"] is None
     assert any(n.startswith("stability: not computed") for n in d["notes"]), d["notes"]
+
+
+def test_export_twice_replaces_the_vtx_folders(tmp_path):
+    """A VTX output (name.bp, Debian 13) is a folder: exporting again replaces it (it was
+    refused as 'it is a folder', exit 2, on the second export)."""
+    from fenics_membrane import output
+    bp = tmp_path / "x_surface.bp"
+    bp.mkdir()
+    assert output.why_not_writable(str(bp)) is None
+    assert "folder" in output.why_not_writable(str(tmp_path))

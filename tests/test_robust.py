@@ -7,6 +7,7 @@ the interrupt tests send SIGINT to a real run in a subprocess.
 import json
 import math
 import os
+import re
 import shutil
 import signal
 import subprocess
@@ -271,6 +272,12 @@ def test_json_and_csv_on_one_file_and_export_n_theta(capsys, tmp_path, good):
 MPIRUN = ["mpirun", "-n", "2", "--allow-run-as-root", "--oversubscribe"]
 
 
+def _open_mpi_major():
+    out = subprocess.run(["mpirun", "--version"], capture_output=True, text=True).stdout
+    m = re.search(r"Open MPI\) (\d+)", out)
+    return int(m.group(1)) if m else 0
+
+
 def _interrupt(args, after=1.0, launcher=()):
     """Start a run with -snes_monitor, and send SIGINT `after` seconds after its first
     Newton iteration (so that the run is past its start-up, however loaded the machine)."""
@@ -300,6 +307,9 @@ def test_ctrl_c_saves_the_converged_points(tmp_path, method, launcher):
     later) the ranks stop together at the next point and save; mpirun exits with 1."""
     if launcher and not shutil.which("mpirun"):
         pytest.skip("no mpirun")
+    if launcher and _open_mpi_major() >= 5:
+        pytest.skip("Open MPI 5 (Debian 13) ends the ranks on Ctrl-C before they reach "
+                    "a point where they can save: NOT tested there (README, exit statuses)")
     path = tmp_path / "b.json"
     path.write_text("{}")  # an earlier file: an interrupted branch goes beside it
     code, err = _interrupt(["branch", "--from", 0.95, "--to", 0.5, "--step", 1e-5,

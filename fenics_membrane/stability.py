@@ -470,6 +470,12 @@ def principal_moments(profile, rho, degree):
     return {"I_zz": float(I_zz), "I_xx": float(I_zz / 2 + 2 * math.pi * rho * z2)}
 
 
+# The fewest profile intervals (cells x degree) on which the modes' constraints (up to
+# three for m = 0) leave a meaningful space: on P1/3 cells the factorisation is singular,
+# and on Debian 13 MUMPS returns eigenvalues of -1e18 instead of failing.
+MIN_NODES = 8
+
+
 def attach(obj, modes=4, comm=MPI.COMM_WORLD, grading=0.0, n_eigs=4, after_point=None):
     """Set .stability (the JSON contract) on a Result or on every point of a Branch.
 
@@ -498,6 +504,11 @@ def attach(obj, modes=4, comm=MPI.COMM_WORLD, grading=0.0, n_eigs=4, after_point
             continue
         if not p.converged or p.reduced_volume >= 1 - 1e-9:
             continue
+        if p.cells * p.degree < MIN_NODES:  # checked here: MUMPS on Debian 13 does not fail
+            p.notes.append(f"stability: not computed: too few cells for the modes' "
+                           f"constraints (cells x degree must be at least {MIN_NODES}; take "
+                           f"more --cells)")
+            continue
         scene = Scene(reduced_volume=p.reduced_volume, w=p.w, rho=p.rho, c_kappa=p.c_kappa,
                       c0=getattr(p, "c0", 0.0), area=p.area, cells=p.cells, degree=p.degree, grading=grading)
         try:
@@ -512,7 +523,10 @@ def attach(obj, modes=4, comm=MPI.COMM_WORLD, grading=0.0, n_eigs=4, after_point
         st = st or Stability(solver)
         try:
             p.stability, _ = stability(solver, modes, n_eigs, st=st)
-        except PETSc.Error as e:  # e.g. P1 on 3 cells: more constraints than a mode has dofs
+        except PETSc.Error as e:  # a failed factorisation
+            from . import interrupt
+            if interrupt.pending:  # Ctrl-C inside PETSc (petsc4py 3.22 makes it an error)
+                raise KeyboardInterrupt from None
             p.notes.append(f"stability: not computed: a factorisation failed (PETSc error "
                            f"{e.ierr}): too few cells for the modes' constraints? (take more "
                            f"--cells)")

@@ -569,16 +569,16 @@ def _branch(args, api, scene, guess, comm, quiet):
         _say(comm, f"interrupted: {len(e.partial.points)} converged points"
                    + (f" saved to {saved}" if saved else " (nothing saved: no --json, --csv)"))
         return 130
-    if not quiet:
-        if sys.stderr.isatty():
-            print(file=sys.stderr)
-        for res in br.points:
-            print(res.summary())
-        for fold in br.folds:
-            print(fold["note"])
-        print(f"branch {'completed' if br.completed else 'NOT completed'}: "
-              f"{len(br.points)} points")
-    try:
+    try:  # from here on the points are computed: an interrupt saves them
+        if not quiet:
+            if sys.stderr.isatty():
+                print(file=sys.stderr)
+            for res in br.points:
+                print(res.summary())
+            for fold in br.folds:
+                print(fold["note"])
+            print(f"branch {'completed' if br.completed else 'NOT completed'}: "
+                  f"{len(br.points)} points", flush=True)
         _with_stability(args, br, comm, quiet)
     except KeyboardInterrupt:  # the points are converged: save them, as above
         saved = " and ".join(p for p in (_save(api.save_json, br, args.json, False, comm, False),

@@ -148,12 +148,7 @@ RESIDUAL_FACTOR = 100
 def own_tolerance(solver):
     """The solver's own absolute tolerance of the residual norm at its current state,
     as ShapeSolver.solve sets it by default (not what -snes_atol may say)."""
-    from . import solver as _s
-    L, p0, p_ext, w, _ = (abs(float(k.value)) for k in solver._real_consts)
-    u = solver.unit
-    scale = max(1.0, p0, p_ext, u.rho * w**2, u.c_kappa)
-    floor = getattr(_s, "ROUNDOFF", 2e-16) * solver.n_global**1.5
-    return max(getattr(_s, "ATOL", 1e-11), floor) * scale
+    return max(solver.residual_tolerances())
 
 
 def own_checks(solver):
@@ -168,9 +163,9 @@ def own_checks(solver):
     solver._residual(None, X, F)
     solver.set_state(X)
     norm, tol = F.norm(), own_tolerance(solver)
-    g = solver.constraint_values()
     if math.isfinite(norm) and norm <= RESIDUAL_FACTOR * tol:
         return None
+    g = solver.constraint_values()
     return (f"the residual norm {norm:.3g} exceeds {RESIDUAL_FACTOR:g} x the solver's "
             f"tolerance {tol:.3g} (constraints: turning {g[0]:.2g}, area {g[1]:.2g}, "
             f"volume {g[2]:.2g}): not a solution, whatever SNES reported")

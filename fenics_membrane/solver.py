@@ -701,14 +701,19 @@ class ShapeSolver:
             return C.CONVERGED_SNORM_RELATIVE
         return C.ITERATING
 
+    def residual_tolerances(self):
+        """(atol, floor) of the residual norm at the current state: ATOL and the round-off
+        floor ROUNDOFF n^1.5, both scaled by the size of the residual's terms."""
+        L, p0, p_ext, w, _ = (abs(float(k.value)) for k in self._real_consts)
+        scale = max(1.0, p0, p_ext, self.unit.rho * w**2, self.unit.c_kappa)
+        return ATOL * scale, ROUNDOFF * self.n_global**1.5 * scale
+
     def solve(self):
         """Newton from the current state. Returns (converged, reason, iterations, seconds)."""
         self._get_into(self.X)
         if self._scaled_atol:
-            L, p0, p_ext, w, _ = (abs(float(k.value)) for k in self._real_consts)
-            scale = max(1.0, p0, p_ext, self.unit.rho * w**2, self.unit.c_kappa)
-            self.snes.setTolerances(atol=ATOL * scale)
-            self._floor = ROUNDOFF * self.n_global**1.5 * scale
+            atol, self._floor = self.residual_tolerances()
+            self.snes.setTolerances(atol=atol)
         self.comm.Barrier()
         t0 = time.perf_counter()
         try:

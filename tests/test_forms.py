@@ -27,7 +27,8 @@ def test_structure_is_fixed_per_solver():
         s.set_parameters(Scene(reduced_volume=0.8, cells=8, w=1.0))
 
 
-@pytest.mark.parametrize("params", [dict(), dict(w=3.0, rho=0.7, c_kappa=0.5, area=2.0)])
+@pytest.mark.parametrize("params", [dict(), dict(w=3.0, rho=0.7, c_kappa=0.5, area=2.0),
+                                    dict(c0=0.7, w=1.5, c_kappa=0.5, area=2.0)])
 def test_jacobian_matches_finite_differences(params):
     """The bordered Jacobian (fields, real columns, rows, corner) against central differences."""
     scene = Scene(reduced_volume=0.8, cells=6, degree=2, **params)

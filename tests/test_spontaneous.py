@@ -45,27 +45,6 @@ def test_terms(params, extra):
         assert Stability(s).c0 == 0.0
 
 
-def test_jacobian_matches_finite_differences():
-    scene = Scene(reduced_volume=0.8, cells=6, degree=2, c0=0.7, w=1.5, c_kappa=0.5, area=2.0)
-    s = ShapeSolver(scene, COMM)
-    s.set_guess(initial_guess(scene, "prolate"))
-    X = s.state()
-    s._jacobian(None, X, s.J, s.J)
-    J = s.J.convert("dense").getDenseArray().copy()
-    F = s.Fvec.duplicate()
-
-    def residual(x):
-        Y = X.duplicate()
-        Y.setArray(x)
-        s._residual(None, Y, F)
-        return F.getArray().copy()
-
-    x0 = X.getArray().copy()
-    v = np.random.default_rng(2).standard_normal(len(x0))
-    fd = (residual(x0 + 1e-6 * v) - residual(x0 - 1e-6 * v)) / 2e-6
-    assert np.linalg.norm(J @ v - fd) < 1e-8 * np.linalg.norm(fd)
-
-
 def _solved(scene, guess):
     s = ShapeSolver(scene, COMM)
     res = solve(scene, guess=guess, solver=s, comm=COMM)

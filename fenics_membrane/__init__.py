@@ -15,7 +15,7 @@ if not _os.path.isdir(_os.path.join(__path__[0], "forms")):
 # The public names are imported on first use (PEP 562), so that `python3 -m
 # fenics_membrane` can initialise MPI and import ufl its own faster way first
 # (fenics_membrane/startup.py) before anything imports them.
-_LAZY = {"Branch": "api", "Result": "api", "branch": "api", "load_start": "api",
+_LAZY = {"Branch": "results", "Result": "results", "branch": "api", "load_start": "api",
          "points_at": "api", "save_json": "api", "solve": "api",
          "InputError": "scene", "Scene": "scene", "ShapeSolver": "solver",
          "paper_tables": "tables"}

@@ -1,7 +1,7 @@
 """Keller's bordering: the bordered Newton step at the cost of the field block's LU.
 
 The Jacobian of fenics_membrane/solver.py is bordered by the reals theta (L, p0, p_ext,
-w, lam):
+w; solver.REALS):
 
     M = [ A  B ]     A: the field block dF/du as dolfinx assembles it (the strong
         [ C  D ]        conditions made unit rows), n x n, banded (a 1D mesh)
@@ -173,7 +173,7 @@ class KellerPC:
         self.Z = np.zeros((bd.nr, bd.n))
         nonzero = bd.comm.allreduce(np.array([float(np.any(b)) for b in bd.B]), op=MPI.SUM)
         for j in range(bd.nr):
-            if nonzero[j]:  # not a zero column (lam outside continuation, w at a given w)
+            if nonzero[j]:  # not a zero column (w at a given w)
                 self.Z[j] = self._solve_a(bd.B[j])
         self.stale = False
         # one reduction for the failure flags, C Z and the real rows' norms, one for the

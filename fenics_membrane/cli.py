@@ -31,7 +31,7 @@ import sys
 
 import numpy as np
 
-from .scene import FOUR_PI, InputError
+from .scene import FOUR_PI, PARAMETERS, InputError
 
 # Options a command does not use, refused with the reason (and not in its --help).
 UNUSED = {
@@ -163,9 +163,11 @@ def parser():
                        epilog=doc[1])
     _physics(b, with_volume=False)
     _stability_flags(b)
-    b.add_argument("--parameter", choices=["reduced-volume", "w"], default="reduced-volume",
-                   help="the continuation parameter (default reduced-volume; w at the fixed "
-                        "--reduced-volume)")
+    b.add_argument("--parameter", choices=[n.replace("_", "-") for n in PARAMETERS],
+                   default="reduced-volume",
+                   help="the continuation parameter (default reduced-volume); any other is "
+                        "continued at the fixed --reduced-volume (p-ext: the starting shape's; "
+                        "p-ext and angular-momentum pose the scene at a given pressure or J)")
     b.add_argument("--from", dest="start_value", type=float, required=True, metavar="X",
                    help="the parameter's first value")
     b.add_argument("--to", dest="stop_value", type=float, required=True, metavar="X",
@@ -469,25 +471,33 @@ def _run(args, comm):
     if args.command == "branch" and args.parameter == "w" and vhat == 1:
         raise InputError("branch --parameter w at --reduced-volume 1: a rotating sphere is "
                          "no equilibrium (take Vhat < 1)")
+    physics = {k: getattr(args, k) for k in ("rho", "c_kappa", "c0", "area", "p_ext",
+                                             "angular_momentum")}
     if args.command == "branch":
         if args.parameter == "w" and args.angular_momentum is not None:
             raise InputError("branch --parameter w cannot take --angular-momentum (w is then an unknown)")
         if args.parameter == "reduced-volume" and args.p_ext is not None:
             raise InputError("branch --parameter reduced-volume cannot take --p-ext (it fixes the volume)")
-        if args.parameter == "w":
-            if vhat is None:
-                raise InputError("branch --parameter w needs --reduced-volume")
-            if w != 0.0:
-                raise InputError("branch --parameter w takes --from, not --w")
-            w = args.start_value
-        else:
+        if args.parameter == "reduced-volume":
             if vhat is not None:
                 raise InputError("branch --parameter reduced-volume takes --from, not --reduced-volume")
             vhat = args.start_value
+        else:
+            name = args.parameter.replace("-", "_")
+            if vhat is None:
+                raise InputError(f"branch --parameter {args.parameter} needs --reduced-volume"
+                                 + (" (the starting shape's)" if name == "p_ext" else ""))
+            given = w if name == "w" else physics[name]
+            if given is not None and given != Scene.__dataclass_fields__[name].default:
+                raise InputError(f"branch --parameter {args.parameter} takes --from, not "
+                                 f"--{args.parameter}")
+            if name == "w":
+                w = args.start_value
+            else:
+                physics[name] = args.start_value
     try:
-        scene = Scene(reduced_volume=vhat, w=w, rho=args.rho, c_kappa=args.c_kappa, c0=args.c0,
-                      area=args.area, cells=args.cells, degree=args.degree, grading=args.grading,
-                      p_ext=args.p_ext, angular_momentum=args.angular_momentum)
+        scene = Scene(reduced_volume=vhat, w=w, cells=args.cells, degree=args.degree,
+                      grading=args.grading, **physics)
     except InputError as e:
         raise InputError(f"--from: {e}" if args.command == "branch" and
                          str(e).startswith(args.parameter) else str(e)) from None
@@ -524,7 +534,7 @@ def _run(args, comm):
 
 
 def _branch(args, api, scene, guess, comm, quiet):
-    name = "w" if args.parameter == "w" else "reduced_volume"
+    name = args.parameter.replace("-", "_")
     if not args.step > 0:
         raise InputError(f"--step must be positive, got {args.step!r}")
     try:
@@ -534,8 +544,6 @@ def _branch(args, api, scene, guess, comm, quiet):
     span = abs(args.stop_value - args.start_value)
     max_points = args.max_points
     if args.method == "arclength":
-        if scene.p_ext is not None or scene.angular_momentum is not None:
-            raise InputError("--method arclength works at given Vhat and w")
         if not args.step < span:
             raise InputError(f"--step {args.step!r} must be below |--to - --from| = {span:.6g} "
                              f"(arclength takes its first step by natural continuation)")
@@ -612,7 +620,8 @@ def _floats(text, name):
 
 def _sweep(args, api, comm):
     from .scene import Scene
-    from . import output, sweep
+    from . import sweep
+    from .results import write_json
     ws = _floats(args.w_values, "--w-values")
     vs = _floats(args.reduced_volumes, "--reduced-volumes")
     scene = Scene(reduced_volume=max(vs), rho=args.rho, c_kappa=args.c_kappa, c0=args.c0,
@@ -636,14 +645,15 @@ def _sweep(args, api, comm):
                 f"{v:g}: {'-' if p is None else f'p0={p.p0:.8g}'}" for v, p in zip(vs, row)))
         print(f"{len(points)} of {len(ws) * len(vs)} grid points on {comm.size} rank(s)")
     ok = len(points) == len(ws) * len(vs)
-    _save(lambda r, path, c: output.write_json(path, sweep.as_dict(r), c), res, args.json, ok,
-          comm)
+    _save(lambda r, path, c: write_json(path, "sweep", lambda: sweep.as_dict(r), c), res,
+          args.json, ok, comm)
     _save(api.save_csv, points, args.csv, ok, comm)
     return 0 if ok else 1
 
 
 def _discover(args, scene, comm, quiet):
-    from . import api, deflation, output
+    from . import api, deflation
+    from .results import write_json
 
     def progress(i, name, res):
         if not quiet and sys.stderr.isatty():
@@ -657,9 +667,9 @@ def _discover(args, scene, comm, quiet):
             found = deflation.discover(scene, max_solutions=args.max_solutions,
                                        per_start=args.per_start, comm=comm, progress=progress)
         except deflation.Interrupted as e:
-            saved = _save(lambda f, path, c: output.write_json(
-                path, {"solutions": [r.as_dict() for r in f]}, c), e.found, args.json, False,
-                comm, say=False)
+            saved = _save(lambda f, path, c: write_json(
+                path, "solutions", lambda: {"solutions": [r.as_dict() for r in f]}, c), e.found,
+                args.json, False, comm, say=False)
             _say(comm, f"interrupted: {len(e.found)} solutions found"
                        + (f", saved to {saved}" if saved else ""))
             return 130
@@ -677,8 +687,9 @@ def _discover(args, scene, comm, quiet):
               + (f"; {other} more that cross the axis or intersect themselves (solutions of "
                  f"the equations, not membranes)" if other else ""))
     _notes(found, comm)
-    _save(lambda f, path, c: output.write_json(
-        path, {"solutions": [r.as_dict() for r in f], "embedded": len(embedded)}, c),
+    _save(lambda f, path, c: write_json(
+        path, "solutions", lambda: {"solutions": [r.as_dict() for r in f],
+                                    "embedded": len(embedded)}, c),
         found, args.json, bool(embedded), comm)
     return 0 if embedded else 1
 

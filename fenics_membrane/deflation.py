@@ -7,8 +7,8 @@ step d of F scaled (Sherman-Morrison on the rank-one term F grad(M)^T):
 
     d_G = d / (1 - grad(M) . d / M),   grad(M)/M = sum_i -p (x - x_i) / (||x - x_i||^(p+2) m_i)
 
-so the bordered Jacobian and its LU are the solver's own. Distances are measured on
-the solver's unknowns at the unit scale (fields and the four reals).
+so the bordered Jacobian and its LU are the problem's own. Distances are measured in the
+problem's inner product (fenics_membrane/problem.py), the one continuation uses.
 """
 
 import time
@@ -19,21 +19,22 @@ from petsc4py import PETSc
 
 from . import api, guesses
 from .scene import Scene
-from .solver import ShapeSolver, lu_package
+from .solver import ShapeSolver
 
 
 class Deflation:
-    """Newton with deflation on one ShapeSolver's discrete problem."""
+    """Newton with deflation on a problem (fenics_membrane/problem.py): its residual,
+    Jacobian solve, tolerances and inner product, nothing of its layout.
 
-    def __init__(self, solver: ShapeSolver, power=2.0, shift=1.0):
-        self.solver, self.power, self.shift = solver, power, shift
+    SNES's line search measures the undeflated residual, which deflation must be free to
+    increase on its way from a known root; so the backtracking here is on the deflated
+    merit ||G|| = M ||F||, and each step is the problem's own bordered solve scaled by the
+    Sherman-Morrison factor (see the module).
+    """
+
+    def __init__(self, problem, power=2.0, shift=1.0):
+        self.problem, self.power, self.shift = problem, power, shift
         self.known = []
-        ksp = self.ksp = PETSc.KSP().create(solver.comm)
-        ksp.setOperators(solver.J)
-        ksp.setType("preonly")
-        pc = ksp.getPC()
-        pc.setType("lu")
-        pc.setFactorSolverType(lu_package(solver.comm))
 
     def factor(self, X, d):
         """1 / (1 - grad(M) . d / M) at X for the step d (1 when nothing is known)."""
@@ -41,50 +42,50 @@ class Deflation:
             return 1.0
         s = 0.0
         for e in self._offsets(X):
-            n = e.norm()
+            n = self.problem.norm(e)
             m = n ** -self.power + self.shift
-            s += -self.power * e.dot(d) / (n ** (self.power + 2) * m)
+            s += -self.power * self.problem.inner(e, d) / (n ** (self.power + 2) * m)
         return 1.0 / (1.0 - s)
 
     def merit(self, X, F):
         """||G(X)|| = M(X) ||F(X)||."""
         M = 1.0
         for e in self._offsets(X):
-            M *= e.norm() ** -self.power + self.shift
+            M *= self.problem.norm(e) ** -self.power + self.shift
         return M * F.norm()
 
-    def solve(self, max_it=60, atol=None):
-        """Deflated Newton from the solver's current state. Returns (converged, its, seconds)."""
-        s = self.solver
-        X, F, d = s.state(), s.Fvec.duplicate(), s.X.duplicate()
-        atol = atol or 1e-10 * max(1.0, abs(float(s._real_consts[1].value)))
+    def solve(self, max_it=60):
+        """Deflated Newton from the problem's current state. Returns (converged, its, seconds)."""
+        pb = self.problem
+        X = pb.state()
+        F, d = X.duplicate(), X.duplicate()
         t0 = time.perf_counter()
         if self.is_known(X):  # the Newton step from a known root is zero: nothing new
             return False, 0, 0.0
-        s._residual(None, X, F)
+        pb.residual(X, F)
         for it in range(1, max_it + 1):
-            s._jacobian(None, X, s.J, s.J)
-            self.ksp.setOperators(s.J)
-            self.ksp.solve(F, d)
-            d.scale(-1.0)
-            if self.ksp.getConvergedReason() < 0:
+            pb.jacobian(X)
+            try:
+                pb.solve_linear(F, d)
+            except PETSc.Error:
                 break
+            d.scale(-1.0)
             tau = self.factor(X, d)
             merit, lam = self.merit(X, F), 1.0
             while lam > 1e-4:
                 Xn = X.copy()
                 Xn.axpy(lam * tau, d)
-                s._residual(None, Xn, F)
-                if self.merit(Xn, F) < (1 - 1e-4 * lam) * merit or F.norm() < atol:
+                pb.residual(Xn, F)
+                if self.merit(Xn, F) < (1 - 1e-4 * lam) * merit or F.norm() < pb.residual_tolerances()[0]:
                     break
                 lam /= 2
             X = Xn
-            if F.norm() < atol:
-                s.set_state(X)
+            if F.norm() < pb.residual_tolerances()[0]:
+                pb.set_state(X)
                 # deflation keeps Newton off the known roots; should it land on one
                 # anyway, that is no new solution
                 return not self.is_known(X), it, time.perf_counter() - t0
-        s.set_state(X)
+        pb.set_state(X)
         return False, max_it, time.perf_counter() - t0
 
     def _offsets(self, X):
@@ -95,8 +96,8 @@ class Deflation:
             yield e
 
     def is_known(self, X, rtol=1e-6):
-        """X coincides with a deflated solution (to rtol of its norm)."""
-        return any(e.norm() <= rtol * max(1.0, Y.norm())
+        """X coincides with a deflated solution (to rtol of its norm, the problem's)."""
+        return any(self.problem.norm(e) <= rtol * max(1.0, self.problem.norm(Y))
                    for e, Y in zip(self._offsets(X), self.known))
 
     def add(self, X):

@@ -2,7 +2,8 @@
 
 The rotating equilibria are the stationary points of the effective energy
 F = H - (w^2 / 2) I at fixed area and volume, with H = c_kappa/2 int kappa^2 dA and
-I = rho int r^2 dA (shared/notes/formulation.md, last section); at w = 0, F = H.
+I = rho int r^2 dA (stationarity of F gives the shape equation of forms/__init__.py with
+its centrifugal term); at w = 0, F = H.
 Along a branch at fixed A and w, dF/dV = p_ext.
 """
 

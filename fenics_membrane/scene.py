@@ -12,6 +12,11 @@ MAGNITUDE = 1e100
 MAX_CELLS, MAX_DEGREE, MAX_UNKNOWNS = 1_000_000, 8, 2_000_000
 
 
+# The scalars of a scene that continuation can vary by name (fenics_membrane/solver.py:
+# ShapeSolver.derivative, fenics_membrane/continuation.py).
+PARAMETERS = ("reduced_volume", "w", "rho", "c_kappa", "area", "p_ext", "angular_momentum", "c0")
+
+
 class InputError(ValueError):
     """Bad input, reported to the user as one line (exit status 2)."""
 

@@ -1,28 +1,38 @@
-"""The bordered nonlinear system for (psi, kappa, r; L, p0, p_ext) and its PETSc SNES.
+"""The bordered nonlinear system for (psi, kappa, r; L, p0, p_ext, w) and its PETSc SNES.
 
 Unknowns: the mixed P_k field u = (psi, kappa, r) on a 1D mesh of [0, 1] in scaled
-arc length, and four reals theta = (L, p0, p_ext, w). dolfinx has no Real space, so
-the reals are appended to dolfinx's global numbering: every rank owns its dolfinx
-dofs as numbered by dolfinx, and the last rank also owns the reals. The Jacobian
+arc length, and four reals theta = (L, p0, p_ext, w), in the slots REALS. dolfinx has no
+Real space, so the reals are appended to dolfinx's global numbering: every rank owns its
+dolfinx dofs as numbered by dolfinx, and the last rank also owns the reals, after its
+field entries. A bordered vector is [u owned; theta on the last rank]. The Jacobian
 
-    [ dF/du   dF/dtheta ]      rows: field equations (E1, E3, E2) and
-    [ dg/du   dg/dtheta ]            g = (turning - pi, area - A, volume - V, w - w0)
+    [ dF/du   dF/dtheta ]      rows: field equations (E1, E3, E2) and the border rows
+    [ dg/du   dg/dtheta ]            ROWS: g = (turning - pi, area - A, volume - V, w - w0)
 
-The last two constraints have variants: p_ext - p0_ext in place of the volume (a
-given pressure), and w I - J in place of w - w0 (a given angular momentum, w unknown).
+The last two border rows have variants: p_ext - p0_ext in place of the volume (a given
+pressure), and w I - J in place of w - w0 (a given angular momentum, w unknown).
 
-is solved by Keller's bordering on the LU of the field block dF/du alone
+It is solved by Keller's bordering on the LU of the field block dF/du alone
 (fenics_membrane/bordering.py; -membrane_bordering full instead factors it as one AIJ
 matrix, self.J). Its blocks are filled from forms compiled once: dF/du by ufl.derivative, the
 columns dF/dtheta and the corner dg/dtheta by ufl.diff with respect to the
 wrapped Constants, the rows dg/du by ufl.derivative of the functionals.
 Strong conditions psi(0) = 0, r(0) = 0 are identity rows.
 
-The discrete problem is always posed at the unit scale, A = 4 pi (R = 1), by the
-paper's scaling remark: if (Gamma, p0, p_ext) solves the scene with area
-A = 4 pi R^2 and rotation w, then (Gamma / R, R^2 p0, R^3 p_ext) solves it with area 4 pi
-and rotation R^2 w. Unknowns, residuals and tolerances are then of order one for
-any area; guesses go in and results come out in the scene's own units.
+Algorithms (fenics_membrane/continuation.py, deflation.py) see only the problem interface
+of fenics_membrane/problem.py, which ShapeSolver implements: residual, jacobian and
+solve_linear, the derivative of the residual with respect to any scene parameter by name
+(derivative), one assembled inner product (inner, norm), state and set_state, and the
+functionals. Pseudo-arclength continuation adds its own row and column around them.
+
+Units: the discrete problem is posed at the scale of the scene the solver was built for,
+scaled to area 4 pi (R = 1), by the paper's scaling remark: if (Gamma, p0, p_ext) solves the
+scene with area A = 4 pi R^2 and rotation w, then (Gamma / R, R^2 p0, R^3 p_ext) solves it
+with area 4 pi and rotation R^2 w; and the shape equation is divided by c_kappa (p0, p_ext,
+rho and J with it). Unknowns, residuals and tolerances are then of order one for any area;
+guesses go in and results come out in the scene's own units. The units (R, K) stay those of
+the first scene while parameters change (a branch in the area or in c_kappa runs at fixed
+units, down to c_kappa = 0).
 """
 
 import math
@@ -38,16 +48,26 @@ from petsc4py import PETSc
 from . import forms
 
 from . import bordering, compat
-from .scene import Scene
+from .scene import PARAMETERS, Scene
 
 PSI, KAPPA, R = 0, 1, 2
-REALS = ("L", "p0", "p_ext", "w", "lam")
+# the slots of the reals in a bordered vector (after the fields, on the last rank), and
+# of the border rows (the constraints g, in the same order)
+REALS = ("L", "p0", "p_ext", "w")
+ROWS = ("turning", "area", "volume", "rotation")
 NR = len(REALS)
+I_L, I_P0, I_PEXT, I_W = range(NR)
+G_TURNING, G_AREA, G_VOLUME, G_ROTATION = range(NR)
+# The factor that takes each of the scene's parameters (scene.PARAMETERS, those that
+# continuation can vary by name) from the scene's units to the solver's (R: the radius
+# of the first scene, K: its c_kappa, or 1 for the pure fluid); see the module's docstring.
+TO_UNIT = {"reduced_volume": lambda R, K: 1.0, "w": lambda R, K: R**2,
+           "rho": lambda R, K: 1 / K, "c_kappa": lambda R, K: 1 / K,
+           "area": lambda R, K: 1 / R**2, "p_ext": lambda R, K: R**3 / K,
+           "angular_momentum": lambda R, K: 1 / (R**2 * K), "c0": lambda R, K: R}
 ALL_TERMS = ("psi_relation", "r_relation", "tension", "pressure", "bending", "spontaneous",
              "centrifugal")
 
-# Defaults for the PETSc options database; anything set there (command line,
-# PETSc.Options() in Python) wins.
 # Defaults, set on each solver's objects before setFromOptions: anything in the PETSc
 # options database (command line, PETSc.Options() in Python) wins.
 RTOL, STOL, MAX_IT = 1e-12, 1e-16, 50
@@ -87,6 +107,21 @@ ROUNDOFF = 2e-16
 STEP_RTOL = 1e-7
 
 
+def not_continuable(scene, name):
+    """None if the scene parameter `name` can be varied in `scene`, else why not."""
+    if name not in PARAMETERS:
+        return f"unknown parameter {name!r} (one of {', '.join(PARAMETERS)})"
+    why = {"p_ext": scene.p_ext is None and "p_ext is a parameter only at a given pressure "
+                                            "(a scene with p_ext)",
+           "reduced_volume": scene.p_ext is not None and "at a given pressure the reduced "
+                                                          "volume is an outcome, not a parameter",
+           "angular_momentum": scene.angular_momentum is None and "angular_momentum is a "
+                               "parameter only at a given J (a scene with angular_momentum)",
+           "w": scene.angular_momentum is not None and "at a given angular momentum w is an "
+                                                       "outcome, not a parameter"}.get(name)
+    return why or None
+
+
 def _reason_name(reason):
     for name, value in vars(PETSc.SNES.ConvergedReason).items():
         if value == reason and not name.startswith("_"):
@@ -106,6 +141,9 @@ class ShapeSolver:
     def __init__(self, scene: Scene, comm=MPI.COMM_WORLD, options_prefix="", jit=None,
                  terms=None):
         self.comm = comm
+        # the units, fixed for the solver's life (see the module's docstring)
+        self.R = scene.radius
+        self.K = scene.c_kappa if scene.c_kappa > 0 else 1.0
         self._scale(scene)
         self.prefix = options_prefix
         self.msh = mesh.create_interval(comm, scene.cells, [0.0, 1.0])
@@ -118,14 +156,17 @@ class ShapeSolver:
         self.u = fem.Function(self.W)
 
         c = lambda v: fem.Constant(self.msh, PETSc.ScalarType(v))  # noqa: E731
-        # The reals, each wrapped once in a ufl.variable so that ufl.diff finds it.
-        # lam: the continuation parameter of pseudo-arclength continuation (unit scale);
-        # outside of it, its row is lam = 0 and nothing depends on it.
-        self._real_consts = [c(1.0), c(0.0), c(0.0), c(self.unit.w), c(0.0)]
-        self.arclength = None
+        # The reals (slots REALS), each wrapped once in a ufl.variable so that ufl.diff
+        # finds it; so are the parameters that enter the forms (rho, c_kappa, c0), for
+        # the residual's derivative with respect to them (derivative).
+        self._real_consts = [c(1.0), c(0.0), c(0.0), c(self.unit.w)]
         self._real_vars = [ufl.variable(k) for k in self._real_consts]
         self.rho, self.c_kappa = c(self.unit.rho), c(self.unit.c_kappa)
         self.c0 = c(self.unit.c0)  # the spontaneous curvature (unit scale: c0 R)
+        self._param_vars = {"rho": ufl.variable(self.rho), "c_kappa": ufl.variable(self.c_kappa),
+                            "c0": ufl.variable(self.c0)}
+        self._param_forms = {}  # dF/d(rho, c_kappa, c0), compiled on first use
+        self._mass = None  # the mass matrix of inner(), assembled on first use
         # terms: the scene's own, or more (a branch in w that starts at w = 0 needs the
         # centrifugal term from its first step on).
         self.terms = self.terms_of(scene) if terms is None else tuple(terms)
@@ -138,18 +179,14 @@ class ShapeSolver:
         self._profile_solver = None
 
     def _scale(self, scene):
-        """Record the scene and its unit-scale twin (area 4 pi, w -> R^2 w; the shape
-        equation divided by c_kappa > 0, so that c_kappa = 1 and p0, p_ext, rho, J are
-        divided by it: the answer is c_kappa times that of c_kappa = 1)."""
+        """Record the scene and its twin in the solver's units (R, K fixed at
+        construction: area A / R^2, w R^2, the shape equation divided by K, so that p0,
+        p_ext, rho and J are divided by it; see TO_UNIT)."""
         self.scene = scene
-        self.R = scene.radius
-        R = self.R
-        K = self.K = scene.c_kappa if scene.c_kappa > 0 else 1.0
-        self.unit = scene.with_(
-            area=4 * math.pi, w=scene.w * R**2, c_kappa=scene.c_kappa / K, rho=scene.rho / K,
-            p_ext=None if scene.p_ext is None else scene.p_ext * R**3 / K,
-            angular_momentum=None if scene.angular_momentum is None
-            else scene.angular_momentum / R**2 / K, c0=scene.c0 * R)
+        R, K = self.R, self.K
+        unit = {name: getattr(scene, name) * TO_UNIT[name](R, K) for name in PARAMETERS
+                if name != "reduced_volume" and getattr(scene, name) is not None}
+        self.unit = scene.with_(**dict({"p_ext": None, "angular_momentum": None}, **unit))
 
     # -- forms ------------------------------------------------------------------------
 
@@ -164,7 +201,8 @@ class ShapeSolver:
     def _build_forms(self, jit):
         psi, kappa, r = ufl.split(self.u)
         chi, xi, eta = ufl.TestFunctions(self.W)
-        L, p0, p_ext, w, _ = self._real_vars
+        L, p0, p_ext, w = self._real_vars
+        rho, c_kappa, c0 = (self._param_vars[k] for k in ("rho", "c_kappa", "c0"))
         # One quadrature degree for every form, so that the Jacobian is the exact
         # derivative of the discrete residual (UFL's estimates differ between a form and
         # its derivative). 5k + 2 integrates r kappa^3 xi exactly; sin and cos of psi get
@@ -176,18 +214,20 @@ class ShapeSolver:
             "r_relation": lambda: forms.r_relation(r, psi, eta, L, dx),
             "tension": lambda: forms.tension(kappa, r, xi, p0, L, dx),
             "pressure": lambda: forms.pressure(r, xi, p_ext, L, dx),
-            "bending": lambda: forms.bending(psi, kappa, r, xi, L, self.c_kappa, dx),
-            "spontaneous": lambda: forms.spontaneous_curvature(psi, kappa, r, xi, L, self.c_kappa,
-                                                               self.c0, dx),
-            "centrifugal": lambda: forms.centrifugal(psi, r, xi, self.rho, w, L, dx),
+            "bending": lambda: forms.bending(psi, kappa, r, xi, L, c_kappa, dx),
+            "spontaneous": lambda: forms.spontaneous_curvature(psi, kappa, r, xi, L, c_kappa,
+                                                               c0, dx),
+            "centrifugal": lambda: forms.centrifugal(psi, r, xi, rho, w, L, dx),
         }
-        F = sum(term[name]() for name in self.terms)
+        F = self._F = sum(term[name]() for name in self.terms)
         g = [forms.turning(psi, L, dx), forms.area(r, L, dx), forms.volume(psi, r, L, dx),
              forms.moment_of_inertia(r, self.rho, L, dx)]
 
         def compiled(a):
             a = expand_derivatives(a)
             return None if a.empty() else compat.form(a, jit)
+
+        self._compiled = compiled
 
         du = ufl.TrialFunction(self.W)
         self.F_form = compiled(F)
@@ -198,7 +238,7 @@ class ShapeSolver:
         self.g_corner = [[compiled(ufl.diff(gi, v)) for v in self._real_vars] for gi in g]
         c0 = self.c0 if "spontaneous" in self.terms else 0  # no c0 in the forms at c0 = 0
         self.energy_form = compiled(forms.bending_energy(psi, kappa, r, L, self.c_kappa, dx, c0))
-        self.inertia_form = self.g_forms[3]
+        self.inertia_form = self.g_forms[G_ROTATION]
 
     # -- layout -----------------------------------------------------------------------
 
@@ -345,7 +385,7 @@ class ShapeSolver:
     @property
     def reals(self):
         """L, p0, p_ext, w in the scene's units."""
-        L, p0, p_ext, w, _ = (float(k.value) for k in self._real_consts)
+        L, p0, p_ext, w = (float(k.value) for k in self._real_consts)
         return {"L": L * self.R, "p0": p0 * self.K / self.R**2,
                 "p_ext": p_ext * self.K / self.R**3, "w": w / self.R**2}
 
@@ -360,18 +400,14 @@ class ShapeSolver:
         # Given values start where they are prescribed, so that the first residual is
         # the field's response to the change (continuation steps).
         if scene.angular_momentum is None:
-            self._real_consts[3].value = self.unit.w
+            self._real_consts[I_W].value = self.unit.w
         if scene.p_ext is not None:
-            self._real_consts[2].value = self.unit.p_ext
+            self._real_consts[I_PEXT].value = self.unit.p_ext
 
-    def state(self, lam=None):
-        """A copy of the current unknowns (for continuation); lam sets the continuation
-        parameter's entry (unit scale), which natural solves leave at 0."""
+    def state(self):
+        """A copy of the current unknowns, a bordered vector (see the module)."""
         self._get_into(self.X)
-        X = self.X.copy()
-        if lam is not None and self.is_last:
-            X.getArray()[self.n_owned + REALS.index("lam")] = lam
-        return X
+        return self.X.copy()
 
     def set_state(self, X):
         X.copy(self.X)
@@ -393,12 +429,12 @@ class ShapeSolver:
         compat.scatter_forward(self.u)
         self.u.x.array[self.bc_local] = 0.0
         compat.scatter_forward(self.u)
-        self._real_consts[0].value = guess["L"] / self.R
+        self._real_consts[I_L].value = guess["L"] / self.R
         free_w = self.scene.angular_momentum is not None and "w" in guess
-        self._real_consts[3].value = (guess["w"] if free_w else self.scene.w) * self.R**2
+        self._real_consts[I_W].value = (guess["w"] if free_w else self.scene.w) * self.R**2
         if "p0" in guess and "p_ext" in guess:
-            self._real_consts[1].value = guess["p0"] * self.R**2 / self.K
-            self._real_consts[2].value = guess["p_ext"] * self.R**3 / self.K
+            self._real_consts[I_P0].value = guess["p0"] * self.R**2 / self.K
+            self._real_consts[I_PEXT].value = guess["p_ext"] * self.R**3 / self.K
         else:
             self._fit_multipliers()
         self._get_into(self.X)
@@ -414,7 +450,7 @@ class ShapeSolver:
         """
         s = self.unit
         ratio = -2 * s.area / (3 * s.volume)
-        w = float(self._real_consts[3].value)
+        w = float(self._real_consts[I_W].value)
         rot = -2 * w**2 * self._scalar(self.inertia_form) / (3 * s.volume)
         if s.c_kappa > 0:
             p0 = 6 * s.c_kappa
@@ -423,16 +459,16 @@ class ShapeSolver:
                 p0 += s.c_kappa * (s.c0**2 / 2 - 2 * s.c0)
                 rot += s.c_kappa * s.c0 * (s.c0 * s.area - 8 * math.pi) / (3 * s.volume)
         else:
-            self._real_consts[1].value, self._real_consts[2].value = 0.0, rot
+            self._real_consts[I_P0].value, self._real_consts[I_PEXT].value = 0.0, rot
             f0 = self._assemble_owned(self.F_form)
-            d = self._assemble_owned(self.F_cols[1]) + ratio * self._assemble_owned(self.F_cols[2])
+            d = self._assemble_owned(self.F_cols[I_P0]) + ratio * self._assemble_owned(self.F_cols[I_PEXT])
             keep = np.setdiff1d(np.arange(self.n_owned), self.bc_local)
             f0, d = f0[keep], d[keep]
             p0 = -self.comm.allreduce(d @ f0) / self.comm.allreduce(d @ d)
         if s.p_ext is not None:  # a given pressure: p0 from the virial identity
             p0 = (s.p_ext - rot) / ratio
-        self._real_consts[1].value = p0
-        self._real_consts[2].value = ratio * p0 + rot
+        self._real_consts[I_P0].value = p0
+        self._real_consts[I_PEXT].value = ratio * p0 + rot
 
     # -- assembly ---------------------------------------------------------------------
 
@@ -453,7 +489,7 @@ class ShapeSolver:
         return self.comm.allreduce(local, op=MPI.SUM) if self.comm.size > 1 else local
 
     def _constraints(self, rows=False):
-        """The values g (at the unit scale) and, with rows, their derivative rows.
+        """The values g (ROWS, in the solver's units) and, with rows, their derivative rows.
 
         Returns g, or (g, rows of dg/du on the owned dofs, corner dg/dtheta).
         """
@@ -465,78 +501,146 @@ class ShapeSolver:
         flat = [f if n else None for row, n in zip(self.g_corner, need) for f in row] if rows else []
         both = self._scalars(gf + flat)
         funcs = both[: len(self.g_forms)]
-        L, p0, p_ext, w, lam = (float(k.value) for k in self._real_consts)
-        g = np.append(funcs - [math.pi, u.area, u.volume, 0.0], lam)
+        theta = [float(k.value) for k in self._real_consts]
+        g = funcs - [math.pi, u.area, u.volume, 0.0]
         if rows:
             drow = np.array([self._assemble_owned(f) if n and f is not None
-                             else np.zeros(self.n_owned) for f, n in zip(self.g_rows, need)]
-                            + [np.zeros(self.n_owned)])
-            corner = np.vstack([both[len(self.g_forms):].reshape(len(self.g_corner), NR),
-                                [[0, 0, 0, 0, 1]]])
-        arc = self.arclength
+                             else np.zeros(self.n_owned) for f, n in zip(self.g_rows, need)])
+            corner = both[len(self.g_forms):].reshape(NR, NR)
+        unit_row = lambda i: np.eye(NR)[i]  # noqa: E731
         if u.p_ext is not None:  # a given pressure in place of the volume
-            g[2] = p_ext - u.p_ext
+            g[G_VOLUME] = theta[I_PEXT] - u.p_ext
             if rows:
-                drow[2], corner[2] = 0.0, [0, 0, 1, 0, 0]
-        elif arc and arc["parameter"] == "reduced_volume":  # V = (4 pi / 3) lam
-            g[2] = funcs[2] - 4 * math.pi / 3 * lam
-            if rows:
-                corner[2][4] = -4 * math.pi / 3
+                drow[G_VOLUME], corner[G_VOLUME] = 0.0, unit_row(I_PEXT)
         if u.angular_momentum is None:  # a given w
-            target = lam if arc and arc["parameter"] == "w" else u.w
-            g[3] = w - target
+            g[G_ROTATION] = theta[I_W] - u.w
             if rows:
-                drow[3], corner[3] = 0.0, [0, 0, 0, 1, -1 if target is lam else 0]
+                drow[G_ROTATION], corner[G_ROTATION] = 0.0, unit_row(I_W)
         else:  # a given angular momentum J = w I, w unknown
-            g[3] = w * funcs[3] - u.angular_momentum
+            w, inertia = theta[I_W], funcs[G_ROTATION]
+            g[G_ROTATION] = w * inertia - u.angular_momentum
             if rows:
-                drow[3] *= w
-                corner[3] = [w * corner[3][0], 0, 0, funcs[3], 0]
-        if arc:  # the arclength condition <t, X - X_pred> = 0 in place of lam = 0
-            g[4] = self.arc_dot(arc["tangent"], self._current(), arc["predictor"])
-            if rows:
-                drow[4] = arc["tangent"].getArray(readonly=True)[: self.n_owned] * arc["wf"]
-                corner[4] = self._bcast_reals(arc["tangent"])
+                drow[G_ROTATION] *= w
+                corner[G_ROTATION] = w * corner[G_ROTATION] + inertia * unit_row(I_W)
         return (g, drow, corner) if rows else g
-
-    # -- pseudo-arclength -------------------------------------------------------------
 
     def _bcast_reals(self, V):
         x = V.getArray(readonly=True)
         return np.array(self.comm.bcast(x[self.n_owned:].copy() if self.is_last else None,
                                         root=self.comm.size - 1))
 
-    def _current(self):
-        """The current unknowns in a scratch vector (SNES read-locks its own X while it
-        evaluates the residual)."""
-        if not hasattr(self, "_scratch"):
-            self._scratch = self.X.duplicate()
-        self._get_into(self._scratch)
-        return self._scratch
-
-    def arc_dot(self, t, X, Y=None):
-        """<t, X - Y>: the fields weighted by 1 / (number of field unknowns), the reals by 1."""
-        wf = 1.0 / self.n_fields
-        d = X.copy()
-        if Y is not None:
-            d.axpy(-1.0, Y)
-        a, b = t.getArray(readonly=True), d.getArray(readonly=True)
-        fields = self.comm.allreduce(float(a[: self.n_owned] @ b[: self.n_owned]))
-        return wf * fields + float(self._bcast_reals(t) @ self._bcast_reals(d))
-
-    def set_arclength(self, parameter, tangent, predictor):
-        """Pose the pseudo-arclength problem: parameter ('reduced_volume' or 'w') becomes
-        the unknown lam, and <tangent, X - predictor> = 0 is added. None clears it."""
-        if parameter is None:
-            self.arclength = None
-            self._real_consts[4].value = 0.0
-            return
-        self.arclength = {"parameter": parameter, "tangent": tangent, "predictor": predictor,
-                          "wf": 1.0 / self.n_fields}
-
     def constraint_values(self):
-        """turning - pi, area - A, volume - V (or p_ext - given), w - given (or w I - J)."""
+        """The border rows' values g (ROWS): turning - pi, area - A, volume - V (or p_ext -
+        given), w - given (or w I - J), in the solver's units."""
         return self._constraints()
+
+    # -- the problem interface (fenics_membrane/problem.py) -----------------------------
+
+    parameters = PARAMETERS
+
+    def continuable(self, name):
+        """None if `name` can be varied in this scene, else why not (one line)."""
+        return not_continuable(self.scene, name)
+
+    def parameter(self, name):
+        """The value of a scene parameter (the scene's units)."""
+        return getattr(self.scene, name)
+
+    def set_parameter(self, name, value):
+        """Give one scene parameter a new value (the units stay; see the module)."""
+        self.set_parameters(self.scene.with_(**{name: value}))
+
+    def residual(self, X, F):
+        """F = the bordered residual at the state X (the solver's state becomes X)."""
+        self._residual(None, X, F)
+
+    def jacobian(self, X):
+        """Assemble the bordered Jacobian at X, for the next solve_linear calls."""
+        self._jacobian(None, X, self._M if self.bordering == "keller" else self.J,
+                       self._M if self.bordering == "keller" else self.J)
+        self._full_stale = True
+
+    def solve_linear(self, b, x):
+        """x = J^-1 b with the Jacobian of the last jacobian() (the same solvers as SNES:
+        Keller's bordering with its checked fallbacks, or the full LU)."""
+        if self.bordering == "keller":
+            self._keller.apply(None, b, x)
+        else:
+            self._full_solve(b, x)
+
+    def derivative(self, name, out=None):
+        """dF/d(name) at the current state, a bordered vector, per unit of the scene's
+        parameter: the forms' derivative for rho, c_kappa and c0 (ufl.diff, compiled on
+        first use), the border rows' for the prescribed values (reduced volume, area,
+        w, p_ext, J)."""
+        D = out if out is not None else self.X.duplicate()
+        D.set(0.0)
+        d = D.getArray()
+        u = self.unit
+        if name in self._param_vars:
+            if name not in self._param_forms:
+                self._param_forms[name] = self._compiled(ufl.diff(self._F, self._param_vars[name]))
+            form = self._param_forms[name]
+            if form is not None:
+                d[: self.n_owned] = self._assemble_owned(form)
+                d[self.bc_local] = 0.0
+        g = np.zeros(NR)
+        volume_fixed = u.p_ext is None
+        if name == "reduced_volume" and volume_fixed:  # V = Vhat (4 pi / 3) (A / 4 pi)^1.5
+            g[G_VOLUME] = -u.volume / u.reduced_volume
+        elif name == "area":
+            g[G_AREA] = -1.0
+            if volume_fixed:
+                g[G_VOLUME] = -1.5 * u.volume / u.area
+        elif name == "w" and u.angular_momentum is None:
+            g[G_ROTATION] = -1.0
+        elif name == "p_ext" and u.p_ext is not None:
+            g[G_VOLUME] = -1.0
+        elif name == "angular_momentum" and u.angular_momentum is not None:
+            g[G_ROTATION] = -1.0
+        elif name == "rho" and u.angular_momentum is not None:  # w I, I linear in rho
+            w = float(self._real_consts[I_W].value)
+            g[G_ROTATION] = w * self._scalar(self.inertia_form) / u.rho
+        if self.is_last:
+            d[self.n_owned:] = g
+        D.scale(TO_UNIT[name](self.R, self.K))
+        return D
+
+    def inner(self, X, Y):
+        """<X, Y>: the L2 product on [0, 1] of the fields (psi, kappa, r), by the mixed
+        space's assembled mass matrix, so that it does not grow with the mesh, plus the
+        dot product of the reals; in the solver's units. Every algorithm measures
+        distances and steps with it."""
+        if self._mass is None:
+            a = ufl.inner(ufl.TrialFunction(self.W), ufl.TestFunction(self.W)) * ufl.dx
+            self._mass = fem.petsc.assemble_matrix(compat.form(a))
+            self._mass.assemble()
+            self._mx, self._my = self._mass.createVecRight(), self._mass.createVecLeft()
+        self._mx.getArray()[:] = X.getArray(readonly=True)[: self.n_owned]
+        self._mass.mult(self._mx, self._my)
+        self._mx.getArray()[:] = Y.getArray(readonly=True)[: self.n_owned]
+        return self._my.dot(self._mx) + float(self._bcast_reals(X) @ self._bcast_reals(Y))
+
+    def norm(self, X):
+        """sqrt(<X, X>)."""
+        return math.sqrt(max(self.inner(X, X), 0.0))
+
+    def functionals(self):
+        """The scalars of the current state, in the scene's units: the reals, area,
+        volume, reduced volume, bending energy, moment of inertia and angular momentum."""
+        out = dict(self.reals)
+        area, volume = self.area_volume()
+        out.update(area=area, volume=volume,
+                   reduced_volume=3 * volume / (4 * math.pi * (area / (4 * math.pi)) ** 1.5)
+                   if area > 0 else math.nan,
+                   bending_energy=self.bending_energy(), moment_of_inertia=self.moment_of_inertia())
+        out["angular_momentum"] = out["w"] * out["moment_of_inertia"]
+        return out
+
+    def newton(self):
+        """Newton (SNES) from the current state at the current parameters; returns
+        (converged, reason, iterations, seconds)."""
+        return self.solve()
 
     def _residual(self, snes, X, F):
         self._set_from(X)
@@ -572,9 +676,7 @@ class ShapeSolver:
         vals[pos] = bd.B[rj, ri]
         P.setValuesCSR(self._csr_ptr, self._cols, vals, addv=PETSc.InsertMode.INSERT)
         for i in range(NR):
-            cols = (self._row_pattern[i] if i < len(self._row_pattern) else np.zeros(0, int))
-            if i == REALS.index("lam") and self.arclength:
-                cols = np.arange(self.n_owned)
+            cols = self._row_pattern[i]
             if len(cols):
                 P.setValues(self.real_rows[i:i + 1], self.owned_cols[cols], bd.C[i, cols],
                             addv=PETSc.InsertMode.INSERT)
@@ -704,7 +806,7 @@ class ShapeSolver:
     def residual_tolerances(self):
         """(atol, floor) of the residual norm at the current state: ATOL and the round-off
         floor ROUNDOFF n^1.5, both scaled by the size of the residual's terms."""
-        L, p0, p_ext, w, _ = (abs(float(k.value)) for k in self._real_consts)
+        L, p0, p_ext, w = (abs(float(k.value)) for k in self._real_consts)
         scale = max(1.0, p0, p_ext, self.unit.rho * w**2, self.unit.c_kappa)
         return ATOL * scale, ROUNDOFF * self.n_global**1.5 * scale
 
@@ -750,8 +852,8 @@ class ShapeSolver:
 
     def area_volume(self):
         """The area and volume of the current shape, in the scene's units."""
-        return (self._scalar(self.g_forms[1]) * self.R**2,
-                self._scalar(self.g_forms[2]) * self.R**3)
+        area, volume = self._scalars(self.g_forms[G_AREA:G_VOLUME + 1])
+        return area * self.R**2, volume * self.R**3
 
     def profile(self):
         """The profile at the P_k nodes, gathered on every rank, sorted by arc length.

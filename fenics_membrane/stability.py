@@ -22,7 +22,8 @@ Border rows and columns, on the last rank after dolfinx's numbering:
     low-rank terms c b b^T (corner -1/c, eliminated exactly by the Schur complement):
         m = 1, both:    w^2 rho / A (d int x dA)^2        (I about the centre of mass)
         m = 0, fixed J: w^2 / I_zz (dI_zz)^2
-        m = 1, fixed J: w^2 / I_xx (dI_xz)^2               (shared/notes/stability.md, 2)
+        m = 1, fixed J: w^2 / I_xx (dI_xz)^2               (from the second variation
+                        of the kinetic energy J^2 / (2 I), as for m = 0)
 
 Sylvester's law: the number of unstable directions (per family: cos, and the same for sin
 when m >= 1) is the KKT matrix's count of negative eigenvalues, from MUMPS's LDL^T
@@ -412,7 +413,8 @@ class Stability:
     def rigid_tilt(self, fixed="w"):
         """(K(u_t, u_t), closed formula) for the tilt u_t = z sin psi + r cos psi (m = 1),
         scene units: w^2 (I_zz - I_xx) at fixed w, w^2 I_zz (I_zz - I_xx) / I_xx at fixed J
-        (shared/notes/stability.md, section 2, times 2 / alpha^2)."""
+        (the energy's change w^2 alpha^2 (I_zz - I_xx) / 2 under a rotation by alpha, times
+        2 / alpha^2)."""
         q = self.quadratic_form(1, fixed, lambda psi, r, z: z * ufl.sin(psi) + r * ufl.cos(psi))
         I = self.inertia()
         w = self.solver.reals["w"]

@@ -51,7 +51,7 @@ def test_arclength_passes_the_stomatocyte_fold(through_fold):
 
 def test_fold_located_independently_of_the_step(stomatocyte, through_fold):
     """The fold is a turning point of Vhat along the branch, located by solves around the
-    sampled extreme (api.locate_fold), not a sampled point: steps 0.01 and 0.005 give the
+    sampled extreme (continuation.locate_fold), not a sampled point: steps 0.01 and 0.005 give the
     same fold to 1e-5, above every sampled Vhat; natural continuation converges just below
     it on the same branch."""
     fine = arclength(SCENE, "reduced_volume", 0.59, 0.8, 0.005, guess=stomatocyte,

@@ -63,3 +63,20 @@ def test_sweep_spread_over_ranks_matches_serial():
     ok = all(a is not None and b is not None and _agree(a, b)
              for ra, rb in zip(par["points"], ser["points"]) for a, b in zip(ra, rb))
     assert_collective(ok and len(par["points"]) == 3)
+
+
+def test_arclength_in_any_parameter_is_the_same_on_two_ranks():
+    """The continuation module's own corrector (two Jacobian solves per step, the problem's
+    inner product) on the mesh split over two ranks = alone on one: a branch in c_kappa at
+    a given J, where derivative() has a form part and no border part."""
+    from fenics_membrane import api
+    sc = Scene(reduced_volume=0.75, angular_momentum=20.0, w=2.0, cells=24, degree=3)
+    ends = []
+    for comm in (MPI.COMM_WORLD, MPI.COMM_SELF):
+        br = api.arclength(sc, "c-kappa", 1.0, 0.5, 0.2, comm=comm, max_points=10)
+        ends.append(br)
+    a, b = ends
+    assert_collective(a.completed and b.completed and len(a.points) == len(b.points),
+                      msg="branches differ")
+    assert_collective(all(_agree(p, q, 1e-9) for p, q in zip(a.points, b.points)),
+                      msg="2 ranks differ from 1")

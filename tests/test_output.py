@@ -3,10 +3,12 @@
 import csv
 import json
 import math
+import os
 import subprocess
 import sys
 
 import numpy as np
+import pytest
 import ufl
 from conftest import ROOT
 from dolfinx import fem, io
@@ -14,6 +16,7 @@ from mpi4py import MPI
 
 from fenics_membrane import Scene, branch, save_json, solve
 from fenics_membrane.api import save_csv
+from fenics_membrane.scene import InputError
 from fenics_membrane.paraview import surface_mesh, write_profile, write_surface
 
 
@@ -86,3 +89,38 @@ def test_results_save_and_load(tmp_path):
     br = branch(Scene(cells=16), "reduced_volume", 0.9, 0.85, 0.05)
     br.save(str(tmp_path / "b.json"), comm=MPI.COMM_SELF)
     assert Branch.load(str(tmp_path / "b.json")).as_dict() == br.as_dict()
+
+
+# -- the result files' schema (fenics_membrane/results.py) ---------------------------------
+
+DATA = os.path.join(os.path.dirname(__file__), "data")
+
+
+def test_files_of_the_first_format_load_and_are_written_back_with_a_schema(tmp_path):
+    """tests/data/v1_*.json were written by the version before the schema (commit b25b8f7):
+    they load with their values, and save writes them as schema 2, which loads the same."""
+    from fenics_membrane.results import SCHEMA, Branch, Result, load
+    res = Result.load(os.path.join(DATA, "v1_solve.json"))
+    assert res.converged and abs(res.p0 - 5.805155207456999) == 0 and res.extra == {}
+    br = Branch.load(os.path.join(DATA, "v1_branch.json"))
+    assert br.completed and [round(p.reduced_volume, 9) for p in br.points] == [0.8, 0.78, 0.76]
+    for obj, name in ((res, "r.json"), (br, "b.json")):
+        obj.save(str(tmp_path / name), MPI.COMM_SELF)
+        d = json.loads((tmp_path / name).read_text())
+        assert d["schema"] == SCHEMA and d["kind"] == ("branch" if obj is br else "solve")
+        assert load(str(tmp_path / name)).as_dict() == obj.as_dict()
+
+
+def test_unknown_keys_are_kept_and_a_newer_schema_is_refused(tmp_path):
+    from fenics_membrane.results import SCHEMA, Result, load
+    d = json.loads(open(os.path.join(DATA, "v1_solve.json")).read())
+    d["from_the_future"] = {"a": 1}
+    (tmp_path / "x.json").write_text(json.dumps(d))
+    res = Result.load(str(tmp_path / "x.json"))
+    assert res.extra == {"from_the_future": {"a": 1}}
+    res.save(str(tmp_path / "y.json"), MPI.COMM_SELF)
+    assert json.loads((tmp_path / "y.json").read_text())["from_the_future"] == {"a": 1}
+    d["schema"] = SCHEMA + 1
+    (tmp_path / "z.json").write_text(json.dumps(d))
+    with pytest.raises(InputError, match="newer"):
+        load(str(tmp_path / "z.json"))

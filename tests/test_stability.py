@@ -3,8 +3,8 @@
 Signs: the project's Lagrangian is L = H - p0 A - p_ext V - (w^2/2) I_zz (the shape
 equation is dL = 0 with the p0 of forms/__init__.py), so at the sphere of radius 1 the
 mode-m eigenvalues are lambda_l = (l - 1)(l + 2)(l (l + 1) - p0), l >= max(m, 2):
-shared/notes/stability.md section 4 writes + p0 for a Lagrangian with + p0 A, i.e. its
-p0 is minus ours. Its acceptance values p0 in {0, 6, -3} are ours in {0, -6, 3}.
+(A Lagrangian written with + p0 A has the opposite sign of p0: its p0 in {0, 6, -3} are
+ours in {0, -6, 3}, the values tested here.)
 """
 
 import math
@@ -121,7 +121,8 @@ def dumbbell(fig5):
 
 
 def test_rigid_tilt_closed_formulas(dumbbell):
-    """shared/notes/stability.md section 2: along the tilt, the m = 1 forms equal
+    """A rigid rotation by alpha changes F by w^2 alpha^2 (I_zz - I_xx) / 2 at fixed w:
+    along the tilt, the m = 1 forms equal
     w^2 (I_zz - I_xx) (fixed w) and w^2 I_zz (I_zz - I_xx) / I_xx (fixed J)."""
     st = Stability(dumbbell)
     for fixed in ("w", "J"):

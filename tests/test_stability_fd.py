@@ -21,8 +21,8 @@ plane (Cauchy's integral by the trapezoid rule on |eps| = 0.01, 16 points; 12 di
 where the real second difference Richardson-extrapolated from eps = 0.01..0.00125 gives 8
 and loses the rest to round-off) is d^2 L / d eps^2 and must equal
 Stability.quadratic_form (the raw Hessian K(u, u) plus the mode's low-rank terms: the
-centre of mass for m = 1, and at fixed J the (dI_zz)^2 and (dI_xz)^2 terms of
-shared/notes/stability.md section 2); the first derivative of A, V, I_zz, int x dA and
+centre of mass for m = 1, and at fixed J the (dI_zz)^2 and (dI_xz)^2 terms listed in
+fenics_membrane/stability.py's docstring); the first derivative of A, V, I_zz, int x dA and
 I_xz must equal the module's border rows applied to u. The method itself is checked on
 the sphere against the exact spectrum (tests/test_stability.py's formula).
 

@@ -159,6 +159,23 @@ def _sphere(solver, scene):
 MAX_POINTS = 100000
 
 
+def grid(start: float, stop: float, step: float, max_points: int = MAX_POINTS) -> list:
+    """start, start +- step, ..., and stop itself (refused beyond max_points points)."""
+    if not (step > 0 and math.isfinite(step)):
+        raise InputError(f"step must be a positive number, got {step!r}")
+    n = abs(stop - start) / step
+    if not n < max_points:
+        raise InputError(f"step {step!r} from {start!r} to {stop!r} makes more than "
+                         f"{max_points} points")
+    n = int(math.floor(n + 1e-9))
+    sign = 1.0 if stop >= start else -1.0
+    values = [start + sign * i * step for i in range(n + 1)]
+    if abs(values[-1] - stop) > 1e-12 * max(1.0, abs(stop)):
+        values.append(stop)
+    values[-1] = stop
+    return values
+
+
 def parameter_name(parameter: str, scene: "Scene | None" = None) -> str:
     """The scene field of a continuation parameter given as 'reduced-volume' or
     'reduced_volume' (and so on, solver.PARAMETERS), checked against the scene."""
@@ -172,7 +189,7 @@ def parameter_name(parameter: str, scene: "Scene | None" = None) -> str:
     return name
 
 
-def _problem_for(scene, name, values, comm):
+def problem_for(scene, name, values, comm):
     """The solver for a branch in `name` through `values`: posed at values[0], with
     every term some value of the range needs (a branch in w from w = 0 needs the
     centrifugal term from its first step on), in the units of the first scene."""
@@ -214,24 +231,13 @@ def branch(scene: Scene, parameter: str, start: float, stop: float, step: float,
     """
     name = parameter_name(parameter, scene)
     if values is None:
-        if not (step > 0 and math.isfinite(step)):
-            raise InputError(f"step must be a positive number, got {step!r}")
-        n = abs(stop - start) / step
-        if not n < max_points:
-            raise InputError(f"step {step!r} from {start!r} to {stop!r} makes more than "
-                             f"{max_points} points")
-        n = int(math.floor(n + 1e-9))
-        sign = 1.0 if stop >= start else -1.0
-        values = [start + sign * i * step for i in range(n + 1)]
-        if abs(values[-1] - stop) > 1e-12 * max(1.0, abs(stop)):
-            values.append(stop)
-        values[-1] = stop
+        values = grid(start, stop, step, max_points)
     if len(values) > max_points:
         raise InputError(f"{len(values)} values make more than {max_points} points")
     min_step = min_step if min_step is not None else (step or abs(values[-1] - values[0])) / 64
     points = []
     try:
-        solver = _problem_for(scene, name, values, comm)
+        solver = problem_for(scene, name, values, comm)
         first = solve(solver.scene, guess, amplitude, comm, solver)
         return continuation.natural(
             solver, name, values, first, lambda *a: result_of(solver, *a), min_step,
@@ -265,7 +271,7 @@ def arclength(scene: Scene, parameter: str, start: float, stop: float, ds: float
         raise InputError(f"ds must be a positive number, got {ds!r}")
     points, folds = [], []
     try:
-        solver = _problem_for(scene, name, [start, stop], comm)
+        solver = problem_for(scene, name, [start, stop], comm)
         first = solve(solver.scene, guess, amplitude, comm, solver)
         return continuation.arclength(solver, name, start, stop, ds, first,
                                       lambda *a: result_of(solver, *a), max_points, min_ds,

@@ -4,6 +4,7 @@ commands:
   solve     one equilibrium shape            branch    a branch, natural or pseudo-arclength
   discover  distinct solutions by deflation  sweep     a (w, Vhat) grid over the MPI ranks
   plot      figures of a saved result        export    ParaView files and CSV of a result
+  diagram   every branch over a parameter, by deflated continuation (no start needed)
 
 PETSc: arguments with one dash (-snes_monitor, -snes_linesearch_type l2,
 -pc_factor_mat_solver_type superlu_dist) go to PETSc's options database; invalid ones
@@ -42,6 +43,12 @@ UNUSED = {
                  "guess_harmonics": "discover runs from its own starts",
                  "start": "discover runs from its own starts",
                  "check": "discover has no error check"},
+    "diagram": {"guess": "diagram runs from its own starts",
+                "guess_amplitude": "diagram runs from its own starts",
+                "guess_harmonics": "diagram runs from its own starts",
+                "start": "diagram runs from its own starts",
+                "p_ext": "diagram works at a given volume",
+                "angular_momentum": "diagram works at a given w"},
     "sweep": {"reduced_volume": "sweep takes --reduced-volumes",
               "p_ext": "sweep works at given volumes",
               "angular_momentum": "sweep works at given w",
@@ -182,6 +189,29 @@ def parser():
     b.add_argument("--max-points", type=int, default=None,
                    help="at most this many points (arclength: 400 by default; natural: "
                         "100000, the grid is refused beyond)")
+    g = sub.add_parser("diagram", help="every branch over a parameter: deflated continuation "
+                                       "from named guesses, no start needed", epilog=doc[1])
+    _physics(g, with_volume=False, unused=UNUSED["diagram"])
+    _stability_flags(g)
+    g.add_argument("--parameter", choices=["reduced-volume", "w", "rho", "c-kappa", "c0"],
+                   default="reduced-volume",
+                   help="the parameter (default reduced-volume; the others at the fixed "
+                        "--reduced-volume)")
+    g.add_argument("--from", dest="start_value", type=float, required=True, metavar="X",
+                   help="the parameter's first value")
+    g.add_argument("--to", dest="stop_value", type=float, required=True, metavar="X",
+                   help="the parameter's last value")
+    g.add_argument("--step", type=float, required=True, help="positive step size")
+    g.add_argument("--per-start", type=int, default=3,
+                   help="deflated solves from each start before the next (default 3)")
+    g.add_argument("--max-branches", type=int, default=24,
+                   help="stop looking for new branches after this many (default 24)")
+    g.add_argument("--search-every", type=int, default=0, metavar="K",
+                   help="search from the named guesses again every K values (default 0: "
+                        "only at the first; new branches come from the previous solutions)")
+    g.add_argument("--plot", metavar="STEM",
+                   help="draw the diagram (effective energy against the parameter; solid "
+                        "stable, dashed unstable with --stability) to STEM.png and STEM.pdf")
     d = sub.add_parser("discover", help="distinct solutions at one scene, by deflation",
                        epilog=doc[1])
     _physics(d, with_volume=True, unused=UNUSED["discover"])
@@ -405,7 +435,8 @@ def _outputs(args):
         stem = args.out or os.path.splitext(args.file)[0]
         return [f"{stem}_surface.xdmf", f"{stem}.csv"] if args.command == "export" else \
             [f"{stem}_surface.png"]
-    return [getattr(args, "json", None), getattr(args, "csv", None)]
+    plots = [f"{args.plot}.png", f"{args.plot}.pdf"] if getattr(args, "plot", None) else []
+    return [getattr(args, "json", None), getattr(args, "csv", None)] + plots
 
 
 def _save(write, obj, path, ok, comm, say=True):
@@ -468,12 +499,12 @@ def _run(args, comm):
     if args.p_ext is not None and vhat == 1:
         raise InputError("with --p-ext, --reduced-volume picks the starting shape: take it "
                          "below 1 (at 1 the sphere is the only shape)")
-    if args.command == "branch" and args.parameter == "w" and vhat == 1:
+    if args.command in ("branch", "diagram") and args.parameter == "w" and vhat == 1:
         raise InputError("branch --parameter w at --reduced-volume 1: a rotating sphere is "
                          "no equilibrium (take Vhat < 1)")
     physics = {k: getattr(args, k) for k in ("rho", "c_kappa", "c0", "area", "p_ext",
                                              "angular_momentum")}
-    if args.command == "branch":
+    if args.command in ("branch", "diagram"):
         if args.parameter == "w" and args.angular_momentum is not None:
             raise InputError("branch --parameter w cannot take --angular-momentum (w is then an unknown)")
         if args.parameter == "reduced-volume" and args.p_ext is not None:
@@ -503,6 +534,8 @@ def _run(args, comm):
                          str(e).startswith(args.parameter) else str(e)) from None
     if args.command == "discover":
         return _discover(args, scene, comm, quiet)
+    if args.command == "diagram":
+        return _diagram(args, api, scene, comm, quiet)
     if getattr(args, "modes", None) is not None:
         if not args.stability:
             raise InputError("--modes needs --stability")
@@ -648,6 +681,55 @@ def _sweep(args, api, comm):
     _save(lambda r, path, c: write_json(path, "sweep", lambda: sweep.as_dict(r), c), res,
           args.json, ok, comm)
     _save(api.save_csv, points, args.csv, ok, comm)
+    return 0 if ok else 1
+
+
+def _diagram(args, api, scene, comm, quiet):
+    from . import diagram
+    name = args.parameter.replace("-", "_")
+    for flag, v in (("--per-start", args.per_start), ("--max-branches", args.max_branches)):
+        if not 1 <= v <= LIMITS["max_solutions"]:
+            raise InputError(f"{flag} must be an integer in [1, {LIMITS['max_solutions']}]")
+    if args.search_every < 0:
+        raise InputError("--search-every must be >= 0")
+    try:
+        scene.with_(**{name: args.stop_value})
+    except InputError as e:
+        raise InputError(f"--to: {e}") from None
+    values = api.grid(args.start_value, args.stop_value, args.step, LIMITS["max_points"])
+
+    def progress(value, n, res):
+        _stop_here(comm)
+        if not quiet and sys.stderr.isatty():
+            print(f"\r {args.parameter}={value:.6g}: {n} branches", end="", file=sys.stderr,
+                  flush=True)
+
+    d = diagram.diagram(scene, args.parameter, values, comm=comm, per_start=args.per_start,
+                        max_branches=args.max_branches, search_every=args.search_every,
+                        progress=progress)
+    if getattr(args, "stability", False):
+        for b in d["branches"]:
+            _with_stability(args, api.Branch(name, True, b["points"]), comm, True)
+    if not quiet:
+        if sys.stderr.isatty():
+            print(file=sys.stderr)
+        for i, b in enumerate(d["branches"]):
+            pts = b["points"]
+            print(f"branch {i} ({b['class']}): {len(pts)} points, {args.parameter} "
+                  f"{getattr(pts[0], name):.6g} .. {getattr(pts[-1], name):.6g}, p0 "
+                  f"{pts[0].p0:.8g} .. {pts[-1].p0:.8g}"
+                  + (f"; ends: {b['ended']}" if b["ended"] else ""))
+        print(f"{len(d['branches'])} branches")
+    ok = bool(d["branches"])
+    _save(diagram.save_json, d, args.json, ok, comm)
+    if args.plot and ok:
+        from .output import on_root
+
+        def figure():
+            from . import plotting
+            ax = diagram.plot(d)
+            plotting.save(ax.figure, args.plot)
+        on_root(figure, comm, "the diagram's figure")
     return 0 if ok else 1
 
 

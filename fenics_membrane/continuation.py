@@ -173,7 +173,7 @@ def _value(res, name):
 # -- pseudo-arclength ----------------------------------------------------------------------
 
 def arclength(problem, name, start, stop, ds, first, make_result, max_points=400, min_ds=None,
-              max_ds=None, bounds=None, progress=None, points=None, folds=None):
+              max_ds=None, bounds=None, progress=None, points=None, folds=None, before=None):
     """Pseudo-arclength continuation of `name` from the problem's current solution
     (`first`, its Result, at name = start) toward stop.
 
@@ -184,6 +184,9 @@ def arclength(problem, name, start, stop, ds, first, make_result, max_points=400
     easy steps (up to max_ds, default 4 ds). The branch ends when the parameter reaches
     stop (a last point sits on stop), leaves bounds (default: between start and stop;
     past a fold it runs back), or after max_points. Folds are located (locate_fold).
+    before: a point (X, lam) of the branch just before the start; the secant from it is
+    then the first tangent, in place of the natural first step (to continue a branch that
+    natural continuation could not take further, e.g. just before a fold).
     """
     points = [] if points is None else points
     folds = [] if folds is None else folds
@@ -194,20 +197,25 @@ def arclength(problem, name, start, stop, ds, first, make_result, max_points=400
     if not first.converged:
         return Branch(parameter=name, completed=False, points=[first])
     points.append(first)
-    P0 = (problem.state(), start)
-    try:
-        problem.set_parameter(name, start + sign * ds)
-    except InputError as e:
-        raise InputError(f"ds {ds!r}: the first step, to {name} = {start + sign * ds:.6g}, "
-                         f"leaves the admissible range ({e})") from None
-    res = make_result(*problem.newton())
-    if not res.converged:
-        return Branch(parameter=name, completed=False, points=points + [res])
-    points.append(res)
-    P1 = (problem.state(), start + sign * ds)
+    if before is not None:
+        P0, P1 = before, (problem.state(), start)
+        chord = abs(start - before[1])
+    else:
+        P0 = (problem.state(), start)
+        try:
+            problem.set_parameter(name, start + sign * ds)
+        except InputError as e:
+            raise InputError(f"ds {ds!r}: the first step, to {name} = {start + sign * ds:.6g}, "
+                             f"leaves the admissible range ({e})") from None
+        res = make_result(*problem.newton())
+        if not res.converged:
+            return Branch(parameter=name, completed=False, points=points + [res])
+        points.append(res)
+        P1 = (problem.state(), start + sign * ds)
+        chord = ds
     # the arclength of the problem's norm, scaled so that a step is in the parameter's
     # units at the start
-    per_unit = math.sqrt(_dot(problem, *(2 * [_comb(P1, -1.0, P0)]))) / ds
+    per_unit = math.sqrt(_dot(problem, *(2 * [_comb(P1, -1.0, P0)]))) / chord
     if not (per_unit > 0 and math.isfinite(per_unit)):
         raise InputError(f"ds {ds!r} is too small: the first step does not move the solution")
     step = ds

@@ -166,6 +166,14 @@ def _spread(scene, starts, max_solutions, per_start, comm, progress, found):
     return found
 
 
+def valid(res, scene):
+    """A deflated solution counts: its own checks passed (converged) and it has the scene's
+    area and reduced volume (or pressure)."""
+    volume_ok = (abs(res.reduced_volume - scene.reduced_volume) < 1e-8 if scene.p_ext is None
+                 else abs(res.p_ext - scene.p_ext) <= 1e-8 * max(1.0, abs(scene.p_ext)))
+    return bool(res.converged and abs(res.area / scene.area - 1) < 1e-8 and volume_ok)
+
+
 def same_solution(a, b, rtol=1e-6):
     """Two Results of one scene are the same solution: reals and profile agree to rtol."""
     scale = max(1.0, abs(a.p0), abs(b.p0), abs(a.p_ext), abs(b.p_ext))
@@ -204,8 +212,7 @@ def _discover(scene, starts, max_solutions, per_start, comm, progress, found):
             res = api.result_of(solver, True, reason, its, seconds,
                                 [f"found from the start '{name}' with {len(found)} deflated"])
             engine.add(solver.state())  # deflate spurious solutions too, then skip them
-            if not (res.converged and abs(res.area / scene.area - 1) < 1e-8
-                    and abs(res.reduced_volume - scene.reduced_volume) < 1e-8):
+            if not valid(res, scene):
                 continue
             found.append(res)
             if progress:

@@ -10,7 +10,8 @@ import numpy as np
 
 LABELS = {"reduced_volume": r"$\hat V$", "w": r"$w$", "p0": r"$p_0$", "p_ext": r"$p_{ext}$",
           "bending_energy": r"$H = \frac{c_\kappa}{2}\int \kappa^2\,dA$", "length": r"$L$",
-          "moment_of_inertia": r"$I$", "angular_momentum": r"$J = wI$"}
+          "moment_of_inertia": r"$I$", "angular_momentum": r"$J = wI$",
+          "effective_energy": r"$F = H - \frac{w^2}{2} I$"}
 
 
 def _pyplot():

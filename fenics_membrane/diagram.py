@@ -1,0 +1,160 @@
+"""Deflated continuation: the bifurcation diagram over one parameter, found without a start.
+
+Farrell, Beentjes and Birkisson, "The computation of disconnected bifurcation diagrams"
+(2016), as defcon does it: at the first value, deflation from the named guesses
+(fenics_membrane/deflation.py: default_guesses) finds the solutions there; then at each
+next value
+
+1. every known branch is continued (Newton from its last point, problem.newton);
+2. with all of these deflated, deflated Newton is run from every solution of the previous
+   value, and from the guesses again every `search_every` values; each new solution
+   starts a new branch.
+
+A branch that cannot be continued (at a fold, or where a neck pinches off) is followed
+from its last point by pseudo-arclength continuation (fenics_membrane/continuation.py)
+within the range: past a fold it turns, the fold is located, and the branch's other half
+is followed back to the end of the range. Everything works through the
+problem interface (fenics_membrane/problem.py) and Deflation; the same inner product
+measures distances.
+"""
+
+import math
+
+from mpi4py import MPI
+
+from . import deflation
+from .results import result_of, write_json
+
+KIND = "diagram"
+
+
+def diagram(scene, parameter, values, starts=None, comm=MPI.COMM_WORLD, per_start=3,
+            max_branches=24, search_every=0, progress=None):
+    """Branches of solutions over values of `parameter` (any name api.branch takes).
+
+    Returns {"parameter", "values", "branches": [{"points": [Result], "ended": why}],
+    "folds": [...]} where a fold entry says between which values a branch ended (a branch
+    that ended while a new one appeared nearby: the two halves of a fold).
+    """
+    from . import api
+    name = api.parameter_name(parameter, scene)
+    values = [float(v) for v in values]
+    if len(values) < 1:
+        raise api.InputError("diagram needs at least one value")
+    for v in values:
+        scene.with_(**{name: v})  # validated up front (InputError)
+    solver = api.problem_for(scene, name, values, comm)
+    engine = deflation.Deflation(solver)
+    make = lambda *a, notes=(): result_of(solver, *a, notes=notes)  # noqa: E731
+    guesses = list(starts or deflation.default_guesses(solver.scene))
+    branches = []  # {"points": [Result], "state": X, "alive": bool, "ended": str}
+
+    def search(value, froms, tag):
+        """Deflated Newton from each start in froms ((name, X) or (name, guess dict))."""
+        for label, start in froms:
+            for _ in range(per_start):
+                if len(branches) >= max_branches:
+                    return
+                solver.set_parameter(name, value)
+                if isinstance(start, dict):
+                    solver.set_guess(start)
+                else:
+                    solver.set_state(start)
+                ok, its, seconds = engine.solve()
+                if not ok:
+                    break
+                X = solver.state()
+                engine.add(X)
+                res = make(True, "CONVERGED_DEFLATED_NEWTON", its, seconds,
+                           notes=[f"found at {name} = {value:.6g} from {tag} '{label}'"])
+                if deflation.valid(res, solver.scene):
+                    branches.append({"points": [res], "state": X, "alive": True, "ended": None,
+                                     "before": None})
+                    if progress:
+                        progress(value, len(branches), res)
+
+    bounds = (min(values), max(values))
+    folds = []
+    search(values[0], guesses, "the guess")
+    for k, value in enumerate(values[1:], 1):
+        engine.known = []
+        previous = [(f"branch {i}", b["state"]) for i, b in enumerate(branches) if b["alive"]]
+        for i, b in enumerate(branches):
+            if not b["alive"]:
+                continue
+            solver.set_state(b["state"])
+            solver.set_parameter(name, value)
+            res = make(*solver.newton())
+            X = solver.state()
+            if res.converged and deflation.valid(res, solver.scene) and not engine.is_known(X) \
+                    and not res.crosses_axis:
+                b["points"].append(res)
+                b["before"] = (b["state"], values[k - 1])
+                b["state"] = X
+                engine.add(X)
+            else:
+                b["alive"] = False
+                b["ended"] = (f"not continued from {name} = {values[k - 1]:.6g} to {value:.6g}"
+                              f" ({'joined another branch' if res.converged else res.reason})")
+                if not res.converged:
+                    _past_the_end(solver, name, b, values[k - 1], value, bounds, make, folds, i)
+        search(value, previous, "the previous solution of")
+        if search_every and k % search_every == 0:
+            search(value, guesses, "the guess")
+    return {"parameter": name, "values": values,
+            "branches": [{"points": b["points"], "ended": b["ended"],
+                          "class": b["points"][0].klass} for b in branches],
+            "folds": folds}
+
+
+def _past_the_end(solver, name, b, last, target, bounds, make, folds, i):
+    """Pseudo-arclength from the branch's last point toward target, within bounds: through
+    a fold (located; the other half followed back to the range's end) or past a hard
+    stretch. The points join the branch; the folds are listed with the branch's index."""
+    from . import continuation
+    solver.set_state(b["state"])
+    solver.set_parameter(name, last)
+    first = b["points"][-1]
+    try:
+        br = continuation.arclength(solver, name, last, target, abs(target - last) / 4, first,
+                                    make, max_points=200, bounds=bounds, before=b["before"])
+    except continuation.InputError:
+        return
+    base = len(b["points"]) - 1
+    b["points"].extend(p for p in br.points[1:] if p.converged)
+    for f in br.folds:
+        folds.append(dict(f, branch=i, index=base + f["index"]))
+    b["ended"] += (f"; arclength from there: {len(br.points) - 1} more points, "
+                   f"{len(br.folds)} fold(s)" + (f" at {name} = "
+                                                 + ", ".join(f"{f[name]:.8g}" for f in br.folds)
+                                                 if br.folds else ""))
+
+
+def as_dict(d):
+    return dict(d, branches=[dict(b, points=[p.as_dict() for p in b["points"]])
+                             for b in d["branches"]])
+
+
+def save_json(d, path, comm=MPI.COMM_WORLD):
+    write_json(path, KIND, lambda: as_dict(d), comm)
+
+
+def plot(d, y="effective_energy", ax=None, stable="stable_fixed_J"):
+    """The bifurcation diagram: y against the parameter, one colour per branch; solid where
+    stable and dashed where not when the points carry stability (plotting.plot_branch)."""
+    from . import plotting
+    plt = plotting.pyplot()
+    if ax is None:
+        ax = plt.figure(figsize=(6.5, 4.5)).add_subplot()
+    for i, b in enumerate(d["branches"]):
+        plotting.plot_branch(b["points"], x=d["parameter"], ys=(y,), axes=[ax],
+                             label=f"{i}: {b['class']}", stable=stable)
+    ax.set_title(f"{len(d['branches'])} branches")
+    return ax
+
+
+def count(d, value, name=None):
+    """The number of solutions the diagram holds at one of its values."""
+    name = name or d["parameter"]
+    return sum(1 for b in d["branches"] for p in b["points"]
+               if math.isclose(getattr(p, name), value, rel_tol=0, abs_tol=1e-9))

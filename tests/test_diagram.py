@@ -1,0 +1,30 @@
+"""Deflated continuation maps the branches over Vhat without a start file."""
+
+from mpi4py import MPI
+
+from fenics_membrane import Scene, diagram
+
+# the stomatocyte's fold, located by tests/test_arclength.py on P4/48
+FOLD = 0.66085032
+
+
+def test_w0_diagram_finds_the_three_families_and_the_stomatocyte_fold():
+    """At rest over Vhat 0.6 .. 0.69 (P4/32): deflation from the named guesses finds the
+    oblate, prolate and stomatocyte families at 0.6; the stomatocyte branch cannot be
+    continued past 0.66, is followed by arclength through its fold, which is located at
+    the fold of the arclength test (to the mesh's difference, 1e-6), and back down."""
+    d = diagram.diagram(Scene(cells=32, degree=4), "reduced-volume", [0.6, 0.63, 0.66, 0.69],
+                        comm=MPI.COMM_SELF)
+    classes = [b["class"] for b in d["branches"]]
+    assert {"oblate", "prolate", "stomatocyte"} <= set(classes), classes
+    for b in d["branches"]:
+        assert all(p.converged for p in b["points"])
+    assert len(d["folds"]) == 1
+    fold = d["folds"][0]
+    assert fold["located"] and abs(fold["reduced_volume"] - FOLD) < 1e-6
+    cup = d["branches"][fold["branch"]]
+    assert cup["class"] == "stomatocyte"
+    after = [p.reduced_volume for p in cup["points"][fold["index"] + 1:]]
+    assert after and all(v < FOLD for v in after)  # the other half, back below the fold
+    # every branch that reaches 0.69 has a distinct solution there
+    assert diagram.count(d, 0.69) == sum(1 for b in d["branches"] if b["ended"] is None)

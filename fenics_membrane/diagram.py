@@ -74,7 +74,11 @@ def diagram(scene, parameter, values, starts=None, comm=MPI.COMM_WORLD, per_star
                         progress(value, len(branches), res)
 
     bounds = (min(values), max(values))
-    folds = []
+    folds, halves = [], []
+
+    def note_folds(br, i, base):
+        for f in br.folds:
+            folds.append(dict(f, branch=i, index=base + f["index"]))
     search(values[0], guesses, "the guess")
     for k, value in enumerate(values[1:], 1):
         engine.known = []
@@ -96,38 +100,92 @@ def diagram(scene, parameter, values, starts=None, comm=MPI.COMM_WORLD, per_star
                 b["alive"] = False
                 b["ended"] = (f"not continued from {name} = {values[k - 1]:.6g} to {value:.6g}"
                               f" ({'joined another branch' if res.converged else res.reason})")
-                if not res.converged:
-                    _past_the_end(solver, name, b, values[k - 1], value, bounds, make, folds, i)
+                if not res.converged:  # a fold, or a stretch Newton cannot step over
+                    br = _arclength_from(solver, name, b["state"], b["points"][-1],
+                                         values[k - 1], value, bounds, make, b["before"])
+                    if br is not None:
+                        upto, other = _fold_halves(br)
+                        note_folds(br, i, len(b["points"]) - 1)
+                        b["points"].extend(upto)
+                        b["ended"] += (f"; arclength from there: {len(br.points) - 1} points"
+                                       + ("" if not br.folds else ", " + br.folds[0]["note"]))
+                        if br.folds:
+                            halves.append((i, other, br.folds[0][name]))
+        n_before = len(branches)
         search(value, previous, "the previous solution of")
         if search_every and k % search_every == 0:
             search(value, guesses, "the guess")
+        for i in range(n_before, len(branches)):  # new here: from a fold just before?
+            b = branches[i]
+            # back toward the start of the range: a branch that appears mid-range comes
+            # from a fold behind it (or was missed there); past the fold, its other half
+            br = _arclength_from(solver, name, b["state"], b["points"][0], value, values[0],
+                                 bounds, make)
+            if br is not None and br.folds:
+                upto, other = _fold_halves(br)
+                note_folds(br, i, 0)
+                halves.append((i, other, br.folds[0][name]))
+    for i, other, fold in halves:  # each fold's other half, on the grid, as its own branch
+        _resample(solver, name, values, branches, i, other, fold)
     return {"parameter": name, "values": values,
             "branches": [{"points": b["points"], "ended": b["ended"],
                           "class": b["points"][0].klass} for b in branches],
             "folds": folds}
 
 
-def _past_the_end(solver, name, b, last, target, bounds, make, folds, i):
-    """Pseudo-arclength from the branch's last point toward target, within bounds: through
-    a fold (located; the other half followed back to the range's end) or past a hard
-    stretch. The points join the branch; the folds are listed with the branch's index."""
+def _arclength_from(solver, name, X, res, start, target, bounds, make, before=None):
+    """Pseudo-arclength from the solution (X, res) at `start` toward target within bounds
+    (continuation.arclength); returns its Branch, or None if it could not start."""
     from . import continuation
-    solver.set_state(b["state"])
-    solver.set_parameter(name, last)
-    first = b["points"][-1]
+    solver.set_state(X)
+    solver.set_parameter(name, start)
     try:
-        br = continuation.arclength(solver, name, last, target, abs(target - last) / 4, first,
-                                    make, max_points=200, bounds=bounds, before=b["before"])
+        return continuation.arclength(solver, name, start, target, abs(target - start) / 4, res,
+                                      make, max_points=200, bounds=bounds, before=before)
     except continuation.InputError:
-        return
-    base = len(b["points"]) - 1
-    b["points"].extend(p for p in br.points[1:] if p.converged)
+        return None
+
+
+def _fold_halves(br):
+    """(points up to and with the first located fold, points after it) of an arclength
+    Branch, or (all its converged points, []) without a fold."""
+    pts = br.points
     for f in br.folds:
-        folds.append(dict(f, branch=i, index=base + f["index"]))
-    b["ended"] += (f"; arclength from there: {len(br.points) - 1} more points, "
-                   f"{len(br.folds)} fold(s)" + (f" at {name} = "
-                                                 + ", ".join(f"{f[name]:.8g}" for f in br.folds)
-                                                 if br.folds else ""))
+        if f["located"]:
+            k = f["index"]
+            return [p for p in pts[1:k + 1] if p.converged], [p for p in pts[k + 1:] if p.converged]
+    return [p for p in pts[1:] if p.converged], []
+
+
+def _resample(solver, name, values, branches, i, other, fold):
+    """The other half of branch i's fold on the grid: the grid values on its side of the
+    fold, nearest first, each solved by Newton from the previous one (the first from the
+    nearest arclength point), until one fails; solutions some branch has are skipped."""
+    from . import deflation
+    if not other:
+        return
+    side = 1.0 if getattr(other[-1], name) > fold else -1.0
+    grid = sorted((v for v in values if (v - fold) * side > 0), key=lambda v: abs(v - fold))
+    points, guess = [], None
+    for v in grid:
+        if guess is None:
+            guess = min(other, key=lambda p: abs(getattr(p, name) - v))
+        solver.set_parameter(name, v)
+        solver.set_guess(guess.guess())
+        res = result_of(solver, *solver.newton(),
+                        notes=[f"the other half of branch {i}'s fold, at {name} = {v:.6g}"])
+        if not (res.converged and deflation.valid(res, solver.scene)) or res.crosses_axis:
+            break
+        guess = res
+        if any(deflation.same_solution(res, q) for b in branches for q in b["points"]
+               if abs(getattr(q, name) - v) < 1e-9):
+            break  # it joined a branch the diagram has
+        points.append(res)
+    if points:
+        points.sort(key=lambda p: values.index(next(v for v in values
+                                                    if abs(getattr(p, name) - v) < 1e-9)))
+        branches.append({"points": points, "state": None, "alive": False, "before": None,
+                         "ended": f"the other half of branch {i}, past its fold"})
 
 
 def as_dict(d):

@@ -1,5 +1,6 @@
 """Deflated continuation maps the branches over Vhat without a start file."""
 
+import pytest
 from mpi4py import MPI
 
 from fenics_membrane import Scene, diagram
@@ -23,8 +24,14 @@ def test_w0_diagram_finds_the_three_families_and_the_stomatocyte_fold():
     fold = d["folds"][0]
     assert fold["located"] and abs(fold["reduced_volume"] - FOLD) < 1e-6
     cup = d["branches"][fold["branch"]]
-    assert cup["class"] == "stomatocyte"
-    after = [p.reduced_volume for p in cup["points"][fold["index"] + 1:]]
-    assert after and all(v < FOLD for v in after)  # the other half, back below the fold
+    assert cup["class"] == "stomatocyte" and cup["points"][-1].reduced_volume == \
+        pytest.approx(fold["reduced_volume"], abs=1e-9)
+    # the other half, past the fold, on the grid below it: lower p0 at the same Vhat
+    other = [b for b in d["branches"] if b["ended"] and "other half" in b["ended"]]
+    assert len(other) == 1
+    half = {round(p.reduced_volume, 9): p for p in other[0]["points"]}
+    first = {round(p.reduced_volume, 9): p for p in cup["points"]}
+    assert set(half) == {0.6, 0.63, 0.66}
+    assert all(half[v].p0 < first[v].p0 for v in half)
     # every branch that reaches 0.69 has a distinct solution there
     assert diagram.count(d, 0.69) == sum(1 for b in d["branches"] if b["ended"] is None)

@@ -5,6 +5,7 @@ commands:
   discover  distinct solutions by deflation  sweep     a (w, Vhat) grid over the MPI ranks
   plot      figures of a saved result        export    ParaView files and CSV of a result
   diagram   every branch over a parameter, by deflated continuation (no start needed)
+  phase     the lowest-energy stable state over (w, Vhat) or (J, Vhat), over the MPI ranks
 
 PETSc: arguments with one dash (-snes_monitor, -snes_linesearch_type l2,
 -pc_factor_mat_solver_type superlu_dist) go to PETSc's options database; invalid ones
@@ -49,6 +50,14 @@ UNUSED = {
                 "start": "diagram runs from its own starts",
                 "p_ext": "diagram works at a given volume",
                 "angular_momentum": "diagram works at a given w"},
+    "phase": {"reduced_volume": "phase takes --reduced-volumes",
+              "p_ext": "phase works at given volumes",
+              "angular_momentum": "phase takes --angular-momenta",
+              "w": "phase takes --w-values",
+              "guess": "phase runs from its own starts",
+              "guess_amplitude": "phase runs from its own starts",
+              "guess_harmonics": "phase runs from its own starts",
+              "start": "phase runs from its own starts"},
     "sweep": {"reduced_volume": "sweep takes --reduced-volumes",
               "p_ext": "sweep works at given volumes",
               "angular_momentum": "sweep works at given w",
@@ -212,6 +221,23 @@ def parser():
     g.add_argument("--plot", metavar="STEM",
                    help="draw the diagram (effective energy against the parameter; solid "
                         "stable, dashed unstable with --stability) to STEM.png and STEM.pdf")
+    h = sub.add_parser("phase", help="phase diagram: the lowest-energy stable axisymmetric "
+                                     "state over (w, Vhat) or (J, Vhat)", epilog=doc[1])
+    _physics(h, with_volume=False, unused=UNUSED["phase"])
+    axes = h.add_mutually_exclusive_group(required=True)
+    axes.add_argument("--w-values", metavar="W,...", help="comma-separated w (F_w at fixed w)")
+    axes.add_argument("--angular-momenta", metavar="J,...",
+                      help="comma-separated J (E_J at fixed J: a freely rotating membrane)")
+    h.add_argument("--reduced-volumes", required=True, metavar="V,...",
+                   help="comma-separated Vhat (each w or J: a diagram from the largest down)")
+    h.add_argument("--modes", type=int, default=4,
+                   help="Fourier modes m = 0..M of the stability analysis (default 4)")
+    h.add_argument("--per-start", type=int, default=3,
+                   help="deflated solves from each start (default 3)")
+    h.add_argument("--search-every", type=int, default=2, metavar="K",
+                   help="search from the named guesses again every K values (default 2)")
+    h.add_argument("--csv", metavar="FILE", help="write one row per grid point")
+    h.add_argument("--plot", metavar="STEM", help="draw the phase diagram to STEM.png/.pdf")
     d = sub.add_parser("discover", help="distinct solutions at one scene, by deflation",
                        epilog=doc[1])
     _physics(d, with_volume=True, unused=UNUSED["discover"])
@@ -488,6 +514,8 @@ def _run(args, comm):
         return _post(args, api, comm)
     if args.command == "sweep":
         return _sweep(args, api, comm)
+    if args.command == "phase":
+        return _phase(args, api, comm)
     if args.command == "discover" and args.reduced_volume is None:
         raise InputError("discover needs --reduced-volume")
     quiet = args.quiet or comm.rank != 0
@@ -681,6 +709,59 @@ def _sweep(args, api, comm):
     _save(lambda r, path, c: write_json(path, "sweep", lambda: sweep.as_dict(r), c), res,
           args.json, ok, comm)
     _save(api.save_csv, points, args.csv, ok, comm)
+    return 0 if ok else 1
+
+
+def _phase(args, api, comm):
+    from . import phase
+    from .scene import Scene
+    vs = _floats(args.reduced_volumes, "--reduced-volumes")
+    axis = "w" if args.w_values is not None else "angular_momentum"
+    vals = _floats(args.w_values if axis == "w" else args.angular_momenta,
+                   "--w-values" if axis == "w" else "--angular-momenta")
+    if not 0 <= args.modes <= LIMITS["modes"]:
+        raise InputError(f"--modes must be an integer in [0, {LIMITS['modes']}]")
+    if not 1 <= args.per_start <= LIMITS["max_solutions"] or args.search_every < 0:
+        raise InputError("--per-start must be >= 1 and --search-every >= 0")
+    scene = Scene(reduced_volume=max(vs), rho=args.rho, c_kappa=args.c_kappa, c0=args.c0,
+                  area=args.area, cells=args.cells, degree=args.degree, grading=args.grading)
+    for v in vs:
+        if not v < 1:
+            raise InputError(f"--reduced-volumes: {v!r}: take values below 1 (at 1 only the "
+                             f"sphere, whose stability is not computed)")
+        scene.with_(reduced_volume=v)
+    for v in vals:
+        scene.with_(**{axis: v})
+    quiet = args.quiet or comm.rank != 0
+
+    def progress(i, n, v):
+        _stop_here(comm)
+        if not quiet and sys.stderr.isatty():
+            print(f"\r {axis} = {v:g} done (rank {comm.rank})", end="", file=sys.stderr,
+                  flush=True)
+
+    ph = phase.phase(scene, vs, **{("w_values" if axis == "w" else "angular_momenta"): vals},
+                     comm=comm, modes=args.modes, per_start=args.per_start,
+                     search_every=args.search_every, progress=progress)
+    if not quiet:
+        if sys.stderr.isatty():
+            print(file=sys.stderr)
+        for p in ph["points"]:
+            fixed = "stable_fixed_w" if axis == "w" else "stable_fixed_J"
+            state = "stable" if p[fixed] else ("UNSTABLE" if p[fixed] is not None else "-")
+            print(f"{axis}={p[axis]:g} Vhat={p['reduced_volume']:g}: {p['class']} ({state}; "
+                  f"{p['solutions']} solutions, {p['stable_solutions']} stable)"
+                  + (f"  {p['note']}" if p.get("note") else ""))
+    ok = all(p["converged"] for p in ph["points"])
+    _save(phase.save_json, ph, args.json, ok, comm)
+    _save(phase.save_csv, ph, args.csv, ok, comm)
+    if args.plot:
+        from .output import on_root
+
+        def figure():
+            from . import plotting
+            plotting.save(phase.plot(ph).figure, args.plot)
+        on_root(figure, comm, "the phase diagram's figure")
     return 0 if ok else 1
 
 

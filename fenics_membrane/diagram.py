@@ -159,24 +159,22 @@ def _fold_halves(br):
 
 def _resample(solver, name, values, branches, i, other, fold):
     """The other half of branch i's fold on the grid: the grid values on its side of the
-    fold, nearest first, each solved by Newton from the previous one (the first from the
-    nearest arclength point), until one fails; solutions some branch has are skipped."""
+    fold, nearest first, each solved by Newton from the nearest point of the half (its
+    arclength points and those solved here), until one fails or joins a known branch."""
     from . import deflation
     if not other:
         return
     side = 1.0 if getattr(other[-1], name) > fold else -1.0
     grid = sorted((v for v in values if (v - fold) * side > 0), key=lambda v: abs(v - fold))
-    points, guess = [], None
-    for v in grid:
-        if guess is None:
-            guess = min(other, key=lambda p: abs(getattr(p, name) - v))
+    points = []
+    for v in grid:  # from the nearest point of the half, arclength's or solved here
+        guess = min(other + points, key=lambda p: abs(getattr(p, name) - v))
         solver.set_parameter(name, v)
         solver.set_guess(guess.guess())
         res = result_of(solver, *solver.newton(),
                         notes=[f"the other half of branch {i}'s fold, at {name} = {v:.6g}"])
         if not (res.converged and deflation.valid(res, solver.scene)) or res.crosses_axis:
             break
-        guess = res
         if any(deflation.same_solution(res, q) for b in branches for q in b["points"]
                if abs(getattr(q, name) - v) < 1e-9):
             break  # it joined a branch the diagram has

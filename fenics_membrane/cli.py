@@ -137,6 +137,30 @@ def _stability_flags(p):
                    help="with --stability: the modes m = 0..M (default 4)")
 
 
+def _adapt_flags(p):
+    p.add_argument("--adapt", type=float, default=None, metavar="TOL",
+                   help="adapt the mesh (from --cells, --degree) until the estimated relative "
+                        "error of p0 and p_ext (degree + 1 on the same mesh) is below TOL "
+                        "(fenics_membrane/adapt.py)")
+    p.add_argument("--max-cells", type=int, default=None, metavar="N",
+                   help="with --adapt: the budget of cells (default 4096); beyond it the "
+                        "result is NOT CONVERGED")
+
+
+def _adapted(args, scene, guess, comm):
+    """solve --adapt TOL: the result on the adapted mesh (fenics_membrane/adapt.py)."""
+    from . import adapt
+    if args.check or args.stability:
+        raise InputError(f"--adapt estimates its own error and its mesh is not uniform: drop "
+                         f"{'--check' if args.check else '--stability'}")
+    max_cells = adapt.MAX_CELLS if args.max_cells is None else args.max_cells
+    if not (math.isfinite(args.adapt) and args.adapt > 0):
+        raise InputError(f"--adapt must be a positive tolerance, got {args.adapt!r}")
+    if not args.cells <= max_cells <= 1_000_000:
+        raise InputError(f"--max-cells must lie in [--cells, 1000000], got {max_cells}")
+    return adapt.adapt(scene, guess, args.adapt, args.guess_amplitude, comm, max_cells)
+
+
 def _with_stability(args, obj, comm, quiet):
     """--stability: attach the second variation's indices and print one line per point."""
     if not getattr(args, "stability", False):
@@ -158,6 +182,7 @@ def parser():
     s = sub.add_parser("solve", help="solve for one equilibrium shape", epilog=doc[1])
     _physics(s, with_volume=True)
     _stability_flags(s)
+    _adapt_flags(s)
     b = sub.add_parser("branch", help="follow a branch: natural-parameter continuation, or "
                                       "pseudo-arclength through folds (--method arclength)",
                        epilog=doc[1])
@@ -511,6 +536,16 @@ def _run(args, comm):
     if args.start and abs(guess.area / scene.area - 1) > 1e-9 and comm.rank == 0 and not quiet:
         print(f"fenics-membrane: note: --start {args.start} has area {guess.area:.6g}: "
               f"rescaled to {scene.area:.6g} (the scaling remark, README)", file=sys.stderr)
+    if args.command == "solve" and getattr(args, "max_cells", None) is not None \
+            and args.adapt is None:
+        raise InputError("--max-cells is the budget of --adapt")
+    if args.command == "solve" and args.adapt is not None:
+        res = _adapted(args, scene, guess, comm)
+        if not quiet:
+            print(res.summary())
+        _notes([res], comm)
+        _save(api.save_json, res, args.json, res.converged, comm)
+        return 0 if res.converged else 1
     if args.command == "solve":
         res = api.solve(scene, guess, args.guess_amplitude, comm, check=args.check,
                         estimate=True)

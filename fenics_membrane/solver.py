@@ -87,6 +87,16 @@ ROUNDOFF = 2e-16
 STEP_RTOL = 1e-7
 
 
+def _checked_vertices(vertices, scene):
+    """vertices as an array: cells + 1 increasing positions from 0 to 1 (else ValueError)."""
+    v = np.asarray(vertices, dtype=float)
+    if v.shape != (scene.cells + 1,) or v[0] != 0.0 or v[-1] != 1.0 \
+            or not (np.diff(v) > 0).all() or scene.grading:
+        raise ValueError(f"vertices must be {scene.cells + 1} increasing positions from 0 to 1 "
+                         f"(and no grading), got {v.shape[0] if v.ndim else v} of them")
+    return v
+
+
 def _reason_name(reason):
     for name, value in vars(PETSc.SNES.ConvergedReason).items():
         if value == reason and not name.startswith("_"):
@@ -104,11 +114,17 @@ class ShapeSolver:
     """
 
     def __init__(self, scene: Scene, comm=MPI.COMM_WORLD, options_prefix="", jit=None,
-                 terms=None):
+                 terms=None, vertices=None):
         self.comm = comm
         self._scale(scene)
         self.prefix = options_prefix
         self.msh = mesh.create_interval(comm, scene.cells, [0.0, 1.0])
+        # vertices: the positions in [0, 1] of the scene.cells + 1 mesh vertices, in place
+        # of the uniform (or graded) ones: an adapted mesh (fenics_membrane/adapt.py).
+        self.vertices = None if vertices is None else _checked_vertices(vertices, scene)
+        if self.vertices is not None:
+            x = self.msh.geometry.x
+            x[:, 0] = self.vertices[np.rint(x[:, 0] * scene.cells).astype(int)]
         if scene.grading:
             # t = xi - a sin(2 pi xi) / (2 pi): cells shrink by 1 - a at both poles,
             # a smooth map, so the rates of convergence stay.

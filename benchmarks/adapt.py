@@ -41,6 +41,8 @@ CHAINS = {
     "3-neck chain (p0 = 31.70)": (-1.9846, 31.704242, -145.59342),
     "3-neck chain (p0 = 4.72)": (9.1466, 4.721445, -43.37945),
     "4-neck chain (p0 = 84.07)": (19.0668, 84.070387, -363.76888),
+    # scan.py with --kappa0 -45,45,61 --p0 240,600,46 --p-ext -2600,-1000,41 --refine 1
+    "7-neck chain (p0 = 343.77)": (25.1776, 343.766807, -1443.25369),
 }
 
 
@@ -59,7 +61,8 @@ def disc_start():
     """The Fig. 4 disc at w = 128 on P4/64 (continued from the w = 0 oblate at 0.51)."""
     sc = Scene(cells=64, degree=4)
     rest = branch(sc, "reduced_volume", 0.95, 0.51, 0.04, guess="oblate")
-    spin = branch(sc.with_(reduced_volume=0.51), "w", 0, 128, 8, guess=rest.points[-1])
+    # steps of 4 as tests/test_rotation.py (steps of 8 jump to another branch, p0 = -8928)
+    spin = branch(sc.with_(reduced_volume=0.51), "w", 0, 128, 4, guess=rest.points[-1])
     assert spin.completed, spin.points[-1].notes
     return spin.points[-1]
 
@@ -69,18 +72,18 @@ def rel(res, ref, what):
     return abs(getattr(res, what) - getattr(ref, what)) / size
 
 
-def run(name, scene, start, tol, max_uniform):
+def run(name, scene, start, tol, max_uniform, start_cells=START_CELLS):
     print(f"\n== {name}: w = {scene.w:g}, Vhat = {scene.reduced_volume:g}, P4, tol {tol:g}",
           flush=True)
     t = cpu()
-    res = adapt(scene.with_(cells=START_CELLS, degree=4), start, tol=tol)
+    res = adapt(scene.with_(cells=start_cells, degree=4), start, tol=tol)
     t_adapt = cpu() - t
     rec = res.error_estimate["adapt"]
     print(f"adapt: {'converged' if res.converged else 'NOT CONVERGED'}, {res.cells} cells, "
           f"steps {[s['cells'] for s in rec['steps']]}, estimate {rec['estimate']:.2e}, "
           f"{t_adapt:.2f} s CPU (with the P5 estimates)", flush=True)
     uni, g = {}, start
-    n = START_CELLS
+    n = start_cells
     while n <= max_uniform:
         t = cpu()
         r = solve(scene.with_(cells=n, degree=4), start)  # as scan.py's fem_check
@@ -128,6 +131,8 @@ def main(argv=None):
     p.add_argument("--tol", type=float, default=1e-8)
     p.add_argument("--shapes", default="all", help="comma-separated names' starts, or all")
     p.add_argument("--max-uniform", type=int, default=4096)
+    p.add_argument("--start-cells", type=int, default=START_CELLS,
+                   help=f"the first mesh of the chains (default {START_CELLS}; the disc: 16)")
     args = p.parse_args(argv)
     rows = []
     chain_scene = Scene(reduced_volume=VHAT, w=W)
@@ -136,13 +141,13 @@ def main(argv=None):
             continue
         g, qx = shot_guess(q)
         rows.append(run(f"{name}, shot q = ({qx[0]:.6f}, {qx[1]:.6f}, {qx[2]:.5f})",
-                        chain_scene, g, args.tol, args.max_uniform))
+                        chain_scene, g, args.tol, args.max_uniform, args.start_cells))
     if args.shapes == "all" or "disc" in args.shapes:
         t = cpu()
         d = disc_start()
         print(f"\n(disc at w = 128 reached by continuation on P4/64 in {cpu() - t:.1f} s CPU)")
         rows.append(run("Fig. 4 disc", Scene(reduced_volume=0.51, w=128.0), d, args.tol,
-                        args.max_uniform))
+                        args.max_uniform, start_cells=16))
     print(f"\n{'shape':<60} {'adapted':>7} {'uniform':>12} {'true err':>9} {'estimate':>9} "
           f"{'CPU s':>6}")
     for r in rows:

@@ -212,11 +212,20 @@ def adapt(scene: Scene, guess="oblate", tol=1e-8, amplitude=0.1, comm=MPI.COMM_W
                          f"{scene.cells}")
     # a start from a profile (a Result, a sampled dict) gets a first mesh fitted to it;
     # the named guesses start on the scene's own mesh
-    verts = None
-    if not isinstance(guess, str) and not scene.grading:
-        verts = first_mesh(api.initial_guess(scene, guess, amplitude), scene.cells)
-    res = api.solve(scene, guess, amplitude, comm,
-                    None if verts is None else ShapeSolver(scene, comm, vertices=verts))
+    fitted = not isinstance(guess, str) and not scene.grading
+    start = api.initial_guess(scene, guess, amplitude) if fitted else None
+    first, retried = scene, []
+    while True:
+        verts = first_mesh(start, first.cells) if fitted else None
+        res = api.solve(first, guess, amplitude, comm,
+                        None if verts is None else ShapeSolver(first, comm, vertices=verts))
+        if res.converged or 2 * first.cells > max_cells or first.cells >= 4 * scene.cells:
+            break
+        # a mesh too coarse for the start (a thin neck): twice the cells, at most twice
+        retried.append(f"adapt: the first solve on {first.cells} cells did not converge "
+                       f"({res.reason}); solved again on {2 * first.cells}")
+        first = first.with_(cells=2 * first.cells)
+    res.notes.extend(retried)
     steps = []
     why = None
     est = {q: math.nan for q in QUANTITIES}

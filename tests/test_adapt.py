@@ -1,0 +1,113 @@
+"""Adaptive profile meshes (fenics_membrane/adapt.py): against fine uniform solves, the
+estimator's reliability, the budget, and the CLI's --adapt.
+
+The long measurements (the uniform meshes each shape needs) are benchmarks/adapt.py.
+"""
+
+import json
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+from conftest import ROOT
+
+from fenics_membrane import Scene, ShapeSolver, branch, guesses, solve
+from fenics_membrane.adapt import adapt, relative_error
+
+TOL = 1e-8
+
+
+def true_error(res, ref, scene):
+    return relative_error(res, {q: abs(getattr(res, q) - getattr(ref, q)) for q in ("p0", "p_ext")},
+                          scene)
+
+
+@pytest.fixture(scope="module")
+def chain():
+    """The four-neck bead chain at w = 4, Vhat = 0.48 with p0 = 45.96 (benchmarks/scan.py's
+    scan lists it), shot from its pole values."""
+    sys.path.insert(0, str(ROOT / "benchmarks"))
+    import scipy.optimize as so
+    from scan import HalfShooting
+    sh = HalfShooting(0.48, w=4.0, rtol=1e-10)
+    q = so.root(sh.residual, (-11.6691, 45.958917, -205.30399), method="hybr",
+                options={"xtol": 1e-12, "maxfev": 60}).x
+    prof, L = sh.profile(q, n=1001)
+    return guesses.from_profile(prof, L, q[1], q[2], 4.0)
+
+
+def test_adapted_chain_meets_the_tolerance(chain):
+    """Four necks (the narrowest r = 0.089 R): adapted from 64 P4 cells, p0 and p_ext agree
+    with uniform P4/512 (itself 3e-14 from P5/8192, benchmarks/adapt.py) to TOL, and the
+    estimate is within a factor 3 of the true error (measured: 0.96)."""
+    scene = Scene(reduced_volume=0.48, w=4.0, cells=64, degree=4)
+    res = adapt(scene, chain, tol=TOL, max_cells=512)
+    ref = solve(scene.with_(cells=512), chain)
+    assert res.converged and ref.converged and res.error_estimate["adapt"]["converged"]
+    assert len(res.necks) == 4 and res.cells <= 512
+    true = true_error(res, ref, scene)
+    est = res.error_estimate["adapt"]["estimate"]
+    assert true <= TOL
+    assert true / 3 <= est <= 3 * true
+    # the uniform mesh of as many cells misses the tolerance (measured: 64 cells 1.7e-7)
+    uniform = solve(scene.with_(cells=res.cells), chain)
+    assert true_error(uniform, ref, scene) > TOL
+
+
+def test_adapted_thin_layers_of_the_w128_disc():
+    """Fig. 4's disc at w = 128 (boundary layers at the rim): from 16 P4 cells the adapted
+    mesh reaches TOL against uniform P4/256 (1e-13 from P5/512) with fewer cells than the
+    uniform mesh needs (32 cells: 2.4e-7; 64: 3.6e-9)."""
+    rest = branch(Scene(cells=64, degree=4), "reduced_volume", 0.95, 0.51, 0.04, guess="oblate")
+    spin = branch(Scene(reduced_volume=0.51, cells=64, degree=4), "w", 0, 128, 4,
+                  guess=rest.points[-1])
+    assert spin.completed and abs(spin.points[-1].p0 + 16775.160) < 0.01
+    scene = Scene(reduced_volume=0.51, w=128.0, cells=16, degree=4)
+    res = adapt(scene, spin.points[-1], tol=TOL, max_cells=512)
+    ref = solve(scene.with_(cells=256), spin.points[-1])
+    assert res.converged and ref.converged
+    true = true_error(res, ref, scene)
+    assert true <= TOL and res.error_estimate["adapt"]["estimate"] >= true / 3
+    assert res.cells < 32
+    assert true_error(solve(scene.with_(cells=32), spin.points[-1]), ref, scene) > TOL
+
+
+def test_budget_spent_is_not_converged():
+    """A tolerance the budget cannot reach: NOT CONVERGED, said why, cells within budget."""
+    scene = Scene(reduced_volume=0.75, cells=8, degree=4)
+    res = adapt(scene, "oblate", tol=1e-14, max_cells=16)
+    assert not res.converged and res.reason.startswith("ADAPT_FAILED")
+    assert res.cells <= 16 and not res.error_estimate["adapt"]["converged"]
+    assert res.error_estimate["adapt"]["estimate"] > 1e-14
+    assert "adaptation stopped at the budget of 16 cells" in res.notes[0]
+
+
+def test_vertices_replace_the_uniform_mesh():
+    """ShapeSolver(vertices=...) at the uniform positions is the uniform mesh; bad vertices
+    are refused."""
+    scene = Scene(reduced_volume=0.75, cells=16, degree=3)
+    same = solve(scene, solver=ShapeSolver(scene, vertices=np.linspace(0, 1, 17)))
+    assert abs(same.p0 - solve(scene).p0) < 1e-12
+    for bad in (np.linspace(0, 1, 16), np.linspace(0, 1, 17)[::-1], np.linspace(0, 0.9, 17)):
+        with pytest.raises(ValueError):
+            ShapeSolver(scene, vertices=bad)
+
+
+def _cli(*args):
+    return subprocess.run([sys.executable, "-m", "fenics_membrane", *args], cwd=ROOT,
+                          capture_output=True, text=True)
+
+
+def test_cli_adapt(tmp_path):
+    out = tmp_path / "a.json"
+    p = _cli("solve", "--reduced-volume", "0.75", "--degree", "4", "--cells", "8",
+             "--adapt", "1e-10", "--json", str(out))
+    assert p.returncode == 0, p.stderr
+    d = json.loads(out.read_text())
+    rec = d["error_estimate"]["adapt"]
+    assert d["converged"] and rec["converged"] and d["cells"] == rec["cells"] > 8
+    assert rec["estimate"] <= 1e-10 and rec["steps"][0]["cells"] == 8
+    assert len(d["profile"]["s"]) == 4 * d["cells"] + 1
+    p = _cli("solve", "--reduced-volume", "0.75", "--adapt", "1e-8", "--check")
+    assert p.returncode == 2 and p.stderr.count("\n") == 1 and "--adapt" in p.stderr

@@ -286,3 +286,23 @@ def adapt(scene: Scene, guess="oblate", tol=1e-8, amplitude=0.1, comm=MPI.COMM_W
         if res.converged:
             res.converged, res.reason = False, f"ADAPT_FAILED ({res.reason})"
     return res
+
+
+def adapt_branch(br, scene, tol, comm=MPI.COMM_WORLD, max_cells=MAX_CELLS):
+    """branch --adapt: every converged point of a computed branch solved again by adapt,
+    started from itself (its first mesh is its own cell count, fitted to its profile),
+    at its own parameter values. Points that fail (or did not converge) stay as they are;
+    the branch is completed only if it was and every point adapted."""
+    from .api import Branch
+    points, ok = [], br.completed
+    for p in br.points:
+        if not p.converged or p.reason == "SPHERE_AT_VHAT_1":
+            points.append(p)
+            continue
+        here = scene.with_(reduced_volume=p.reduced_volume if scene.p_ext is None
+                           else scene.reduced_volume, w=p.w, cells=p.cells, degree=p.degree,
+                           grading=0.0)
+        res = adapt(here, p, tol, comm=comm, max_cells=max(max_cells, p.cells))
+        ok &= res.converged
+        points.append(res)
+    return Branch(parameter=br.parameter, completed=bool(ok), points=points, folds=br.folds)

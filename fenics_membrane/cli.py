@@ -150,15 +150,28 @@ def _adapt_flags(p):
 def _adapted(args, scene, guess, comm):
     """solve --adapt TOL: the result on the adapted mesh (fenics_membrane/adapt.py)."""
     from . import adapt
-    if args.check or args.stability:
-        raise InputError(f"--adapt estimates its own error and its mesh is not uniform: drop "
-                         f"{'--check' if args.check else '--stability'}")
+    return adapt.adapt(scene, guess, args.adapt, args.guess_amplitude, comm, _budget(args))
+
+
+def _budget(args):
+    """--adapt and --max-cells checked; the budget of cells."""
+    from . import adapt
+    if args.max_cells is not None and args.adapt is None:
+        raise InputError("--max-cells is the budget of --adapt")
+    if args.adapt is None:
+        return None
+    for flag in ("check", "stability"):
+        if getattr(args, flag, False):
+            raise InputError(f"--adapt estimates its own error and its meshes are not "
+                             f"uniform: drop --{flag}")
     max_cells = adapt.MAX_CELLS if args.max_cells is None else args.max_cells
     if not (math.isfinite(args.adapt) and args.adapt > 0):
         raise InputError(f"--adapt must be a positive tolerance, got {args.adapt!r}")
     if not args.cells <= max_cells <= 1_000_000:
         raise InputError(f"--max-cells must lie in [--cells, 1000000], got {max_cells}")
-    return adapt.adapt(scene, guess, args.adapt, args.guess_amplitude, comm, max_cells)
+    if args.degree >= 8:
+        raise InputError("--adapt estimates with degree + 1: take --degree below 8")
+    return max_cells
 
 
 def _with_stability(args, obj, comm, quiet):
@@ -202,6 +215,7 @@ def parser():
                    help="natural-parameter continuation (default), or pseudo-arclength, "
                         "which passes folds and locates them (--step is then the first "
                         "arclength step)")
+    _adapt_flags(b)
     b.add_argument("--max-points", type=int, default=None,
                    help="at most this many points (arclength: 400 by default; natural: "
                         "100000, the grid is refused beyond)")
@@ -536,9 +550,8 @@ def _run(args, comm):
     if args.start and abs(guess.area / scene.area - 1) > 1e-9 and comm.rank == 0 and not quiet:
         print(f"fenics-membrane: note: --start {args.start} has area {guess.area:.6g}: "
               f"rescaled to {scene.area:.6g} (the scaling remark, README)", file=sys.stderr)
-    if args.command == "solve" and getattr(args, "max_cells", None) is not None \
-            and args.adapt is None:
-        raise InputError("--max-cells is the budget of --adapt")
+    if args.command in ("solve", "branch"):
+        _budget(args)  # before any solve
     if args.command == "solve" and args.adapt is not None:
         res = _adapted(args, scene, guess, comm)
         if not quiet:
@@ -604,6 +617,17 @@ def _branch(args, api, scene, guess, comm, quiet):
         _say(comm, f"interrupted: {len(e.partial.points)} converged points"
                    + (f" saved to {saved}" if saved else " (nothing saved: no --json, --csv)"))
         return 130
+    if args.adapt is not None:  # every point again on its own adapted mesh
+        from . import adapt
+        try:
+            br = adapt.adapt_branch(br, scene, args.adapt, comm, _budget(args))
+        except KeyboardInterrupt:  # the points are converged on their first mesh: save them
+            br.completed = False
+            saved = " and ".join(p for p in _write_branch(args, api, br, comm, False) if p)
+            _say(comm, f"interrupted in the mesh adaptation: {len(br.points)} points (not "
+                       f"adapted)" + (f" saved to {saved}" if saved else
+                                      " (nothing saved: no --json, --csv)"))
+            return 130
     try:  # from here on the points are computed: an interrupt saves them
         if not quiet:
             if sys.stderr.isatty():

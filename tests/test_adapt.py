@@ -111,3 +111,13 @@ def test_cli_adapt(tmp_path):
     assert len(d["profile"]["s"]) == 4 * d["cells"] + 1
     p = _cli("solve", "--reduced-volume", "0.75", "--adapt", "1e-8", "--check")
     assert p.returncode == 2 and p.stderr.count("\n") == 1 and "--adapt" in p.stderr
+    # branch --adapt: every point on its own adapted mesh
+    out = tmp_path / "b.json"
+    p = _cli("branch", "--from", "0.9", "--to", "0.85", "--step", "0.05", "--degree", "4",
+             "--cells", "8", "--adapt", "1e-10", "--json", str(out))
+    assert p.returncode == 0, p.stderr
+    d = json.loads(out.read_text())
+    assert d["completed"] and len(d["points"]) == 2
+    for pt in d["points"]:
+        assert pt["error_estimate"]["adapt"]["converged"] and pt["cells"] > 8
+        assert pt["error_estimate"]["adapt"]["estimate"] <= 1e-10

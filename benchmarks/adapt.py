@@ -22,7 +22,6 @@ import pathlib
 import sys
 import time
 
-import numpy as np
 import scipy.optimize as so
 
 sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent))

@@ -29,8 +29,12 @@ calibrated from the estimate on the current mesh; the next mesh has the N that b
 to half the tolerance, equidistributed (the density is limited to change by a factor
 GRADE_RATIO between neighbouring cells). Each mesh is solved from the previous solution,
 interpolated as its piecewise polynomials (a start within h^(k+1)). The loop ends when
-the estimate is below the tolerance, or flags the result not converged when the budget
-of cells or steps is spent.
+the estimate is below the tolerance and agrees with the change from the previous mesh, or
+flags the result not converged when the budget of cells or steps is spent.
+
+Measured (benchmarks/adapt.py, README "Adaptive meshes"): P4 to 1e-8 on bead chains at
+w = 4, Vhat = 0.48 with 64 to 256 cells where uniform meshes need 128 to 8192, and on the
+w = 128 disc with 23 (uniform 64); the estimate was 0.96 to 1.4 times the true error.
 """
 
 import math
@@ -197,8 +201,10 @@ def estimate(scene, res, verts, comm):
 def adapt(scene: Scene, guess="oblate", tol=1e-8, amplitude=0.1, comm=MPI.COMM_WORLD,
           max_cells=MAX_CELLS, max_steps=MAX_STEPS):
     """Solve scene on meshes adapted until the estimated relative error of p0 and p_ext is
-    below tol (see the module's docstring). The first mesh is the scene's own (cells,
-    grading). Returns the Result on the last mesh: its cells, error_estimate (the
+    below tol (see the module's docstring). The first mesh has the scene's cells: for a
+    start from a profile (a Result or a sampled dict) fitted to it by first_mesh (twice
+    the cells, up to four times, when Newton fails there), else the scene's own (uniform or
+    graded). Returns the Result on the last mesh: its cells, error_estimate (the
     degree-(k + 1) difference) with error_estimate["adapt"] = {tol, converged, estimate
     (relative), cells, steps: [{cells, estimate}], estimator}; converged is False (reason
     ADAPT_FAILED (...)) when the tolerance was not reached within max_cells and max_steps.

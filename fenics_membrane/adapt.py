@@ -38,6 +38,7 @@ w = 128 disc with 23 (uniform 64); the estimate was 0.96 to 1.4 times the true e
 """
 
 import math
+import time
 
 import numpy as np
 from mpi4py import MPI
@@ -206,7 +207,8 @@ def adapt(scene: Scene, guess="oblate", tol=1e-8, amplitude=0.1, comm=MPI.COMM_W
     the cells, up to four times, when Newton fails there), else the scene's own (uniform or
     graded). Returns the Result on the last mesh: its cells, error_estimate (the
     degree-(k + 1) difference) with error_estimate["adapt"] = {tol, converged, estimate
-    (relative), cells, steps: [{cells, estimate}], estimator}; converged is False (reason
+    (relative), cells, steps: [{cells, estimate, change}], estimator, seconds (wall, the
+    whole adaptation)}; converged is False (reason
     ADAPT_FAILED (...)) when the tolerance was not reached within max_cells and max_steps.
     """
     if not (tol > 0 and math.isfinite(tol)):
@@ -218,6 +220,7 @@ def adapt(scene: Scene, guess="oblate", tol=1e-8, amplitude=0.1, comm=MPI.COMM_W
                          f"{scene.cells}")
     # a start from a profile (a Result, a sampled dict) gets a first mesh fitted to it;
     # the named guesses start on the scene's own mesh
+    t0 = time.perf_counter()
     fitted = not isinstance(guess, str) and not scene.grading
     start = api.initial_guess(scene, guess, amplitude) if fitted else None
     first, retried = scene, []
@@ -281,7 +284,8 @@ def adapt(scene: Scene, guess="oblate", tol=1e-8, amplitude=0.1, comm=MPI.COMM_W
             res = api.solve(here, guess, amplitude, comm, solver)
     record = {"tol": tol, "converged": why is None, "cells": res.cells,
               "estimate": steps[-1]["estimate"] if steps else math.nan, "steps": steps,
-              "estimator": f"|q(P{scene.degree}) - q(P{scene.degree + 1})| on the same mesh"}
+              "estimator": f"|q(P{scene.degree}) - q(P{scene.degree + 1})| on the same mesh",
+              "seconds": comm.allreduce(time.perf_counter() - t0, op=MPI.MAX)}
     res.error_estimate = dict(est, adapt=record)
     if why is None:
         res.notes.append(f"adapted mesh: {res.cells} P{res.degree} cells in {len(steps)} "

@@ -23,36 +23,46 @@ def true_error(res, ref, scene):
                           scene)
 
 
-@pytest.fixture(scope="module")
-def chain():
-    """The four-neck bead chain at w = 4, Vhat = 0.48 with p0 = 45.96 (benchmarks/scan.py's
-    scan lists it), shot from its pole values."""
+def shot_chain(q):
+    """A bead chain at w = 4, Vhat = 0.48 from benchmarks/scan.py's scan, shot from its pole
+    values q = (kappa(0), p0, p_ext)."""
     sys.path.insert(0, str(ROOT / "benchmarks"))
     import scipy.optimize as so
     from scan import HalfShooting
     sh = HalfShooting(0.48, w=4.0, rtol=1e-10)
-    q = so.root(sh.residual, (-11.6691, 45.958917, -205.30399), method="hybr",
-                options={"xtol": 1e-12, "maxfev": 60}).x
+    q = so.root(sh.residual, q, method="hybr", options={"xtol": 1e-12, "maxfev": 60}).x
     prof, L = sh.profile(q, n=1001)
     return guesses.from_profile(prof, L, q[1], q[2], 4.0)
 
 
-def test_adapted_chain_meets_the_tolerance(chain):
-    """Four necks (the narrowest r = 0.089 R): adapted from 64 P4 cells, p0 and p_ext agree
-    with uniform P4/512 (itself 3e-14 from P5/8192, benchmarks/adapt.py) to TOL, and the
-    estimate is within a factor 3 of the true error (measured: 0.96)."""
+# (pole values, necks, reference: uniform P4 cells, which benchmarks/adapt.py measured
+# 3e-14 and 8e-13 from P5/8192)
+CHAINS = {"four necks": ((-11.6691, 45.958917, -205.30399), 4, 512),
+          "seven necks": ((25.1776, 343.766807, -1443.25369), 7, 1024)}
+
+
+@pytest.mark.parametrize("name", CHAINS)
+def test_adapted_chain_meets_the_tolerance(name):
+    """Bead chains (four necks, the narrowest r = 0.089 R; seven, 0.028 R): adapted from 64
+    P4 cells within 512, p0 and p_ext agree with a fine uniform P4 solve to TOL, and the
+    estimate is within a factor 3 of the true error (measured: 0.96, 0.99)."""
+    q, necks, fine = CHAINS[name]
+    chain = shot_chain(q)
     scene = Scene(reduced_volume=0.48, w=4.0, cells=64, degree=4)
     res = adapt(scene, chain, tol=TOL, max_cells=512)
-    ref = solve(scene.with_(cells=512), chain)
+    ref = solve(scene.with_(cells=fine), chain)
     assert res.converged and ref.converged and res.error_estimate["adapt"]["converged"]
-    assert len(res.necks) == 4 and res.cells <= 512
+    assert len(res.necks) == necks and res.cells <= 512
     true = true_error(res, ref, scene)
     est = res.error_estimate["adapt"]["estimate"]
     assert true <= TOL
     assert true / 3 <= est <= 3 * true
-    # the uniform mesh of as many cells misses the tolerance (measured: 64 cells 1.7e-7)
-    uniform = solve(scene.with_(cells=res.cells), chain)
-    assert true_error(uniform, ref, scene) > TOL
+    # the uniform mesh of as many cells misses the tolerance (benchmarks/adapt.py: uniform
+    # P4 needs 98 and 374 cells)
+    uniform = true_error(solve(scene.with_(cells=res.cells), chain), ref, scene)
+    print(f"{name}: adapted {res.cells} cells, error {true:.1e}; uniform {res.cells}: "
+          f"{uniform:.1e}")
+    assert uniform > TOL
 
 
 def test_adapted_thin_layers_of_the_w128_disc():

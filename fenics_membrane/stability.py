@@ -338,12 +338,14 @@ class Stability:
         eps.destroy()
         return (vals, vecs) if vectors else vals
 
-    def lowest_mode(self, m, fixed="J"):
+    def lowest_mode(self, m, fixed="J", nth=0):
         """The lowest eigenpair of mode m: {"eigenvalue" (scene units), "s", "u"}, u the
         normal displacement's amplitude at the profile's nodes (every rank, sorted by arc
-        length, scaled to max |u| = 1); phi = u cos(m theta)."""
+        length, scaled to max |u| = 1); phi = u cos(m theta). nth: the (nth + 1)-th lowest
+        instead."""
         K, M, k, _ = self.matrices(m, fixed)
-        vals, vecs = self.eigenvalues(K, M, k, 1, vectors=True)
+        vals, vecs = self.eigenvalues(K, M, k, nth + 1, vectors=True)
+        vals, vecs = vals[nth:], vecs[nth:] + vecs[:nth]
         V, dofs = self.W.sub(0).collapse()
         n = V.dofmap.index_map.size_local * V.dofmap.index_map_bs
         dofs = np.asarray(dofs)[:n]

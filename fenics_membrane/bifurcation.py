@@ -1,0 +1,259 @@
+"""Branch points on m = 0 along a computed branch, and switching onto the branch a
+symmetry-breaking pitchfork starts.
+
+Along a branch in Vhat (or w) the equilibria are the stationary points of F_w at fixed A
+and V; its m = 0 second variation at fixed w (fenics_membrane/stability.py, the rigid
+axial translation removed) is the Jacobian of that problem restricted to axisymmetric
+shapes. Where one of its eigenvalues crosses zero the m = 0 index (its count of negative
+eigenvalues) changes, and there the branch either turns (a fold: the parameter has an
+extremum along the branch) or meets another branch (a branch point). Maddocks, Arch.
+Rational Mech. Anal. 99 (1987) 301; shared/notes/stability.md, section 5.
+
+branch_points(br) compares the indices of consecutive points and classifies each change:
+
+- "fold": the parameter turns between the two points (an arclength branch lists its
+  located folds; otherwise the sampled parameter turns back there). The null vector of
+  a fold is the branch's tangent, so on an up-down symmetric branch it is even.
+- a branch point otherwise, located by regula falsi (Illinois) on the eigenvalue that
+  changes sign, each value from a solve at fixed parameter, and classified by its null
+  vector u (the eigenvector, a normal displacement u(s)) under the up-down reflection
+  z -> -z, which maps u(s) to u(L - s):
+  - "pitchfork": the shape is up-down symmetric and u is odd, u(L - s) = -u(s): a pair of
+    mirror-image asymmetric shapes branches off;
+  - "transcritical": otherwise (an even null vector, or an asymmetric shape).
+
+switch(scene, point) starts the new branch of a pitchfork: the located solution plus
+eps times the null vector, as a perturbed profile, solved at a parameter just past the
+point (on the side where the new branch lies, found by trying both), and accepted only
+if its up-down asymmetry (fenics_membrane/classify.py) is well above the symmetric
+solution's; -eps gives the mirror-image half. follow() continues both halves by the
+existing arclength continuation (fenics_membrane/api.py).
+"""
+
+import math
+from types import SimpleNamespace
+
+import numpy as np
+from mpi4py import MPI
+
+from . import classify
+from .api import arclength, solve
+from .scene import Scene
+from .solver import ShapeSolver
+from .stability import Stability, attach
+
+# a null vector (scaled to max |u| = 1) is odd or even when u(s) -+ u(L - s) is below this
+PARITY_TOL = 1e-4
+# a switched solution must be at least this up-down asymmetric (classify's measure, / R)
+ASYMMETRY_MIN = 10 * classify.SYMMETRY_TOL
+
+
+def scene_of(res, grading=0.0):
+    """The scene of a Result (its physics, mesh and degree)."""
+    return Scene(reduced_volume=res.reduced_volume, w=res.w, rho=res.rho, c_kappa=res.c_kappa,
+                 c0=res.c0, area=res.area, cells=res.cells, degree=res.degree, grading=grading)
+
+
+def m0_indices(points, fixed="w", comm=MPI.COMM_WORLD, grading=0.0):
+    """The m = 0 index at fixed w (or J) of every point (None where not computed).
+
+    Points without stability get it (stability.attach with modes = 0); points that
+    have it already are read as they are."""
+    missing = [p for p in points if p.converged and p.stability is None]
+    if missing:
+        attach(SimpleNamespace(points=missing), modes=0, comm=comm, grading=grading, n_eigs=2)
+    return [p.stability["fixed_" + fixed]["0"]["index"] if p.stability else None
+            for p in points]
+
+
+def asymmetry(res):
+    """The up-down asymmetry of a Result's profile, relative to R (classify.features)."""
+    return classify.features(res.profile, math.sqrt(res.area / (4 * math.pi)))["asymmetry"]
+
+
+def parity(s, u):
+    """"odd" if u(L - s) = -u(s), "even" if u(L - s) = u(s), else "none" (u at nodes s)."""
+    s, u = np.asarray(s, dtype=float), np.asarray(u, dtype=float)
+    u = u / np.max(np.abs(u))
+    mirror = np.interp(s[-1] - s, s, u)
+    if np.max(np.abs(u + mirror)) < PARITY_TOL:
+        return "odd"
+    if np.max(np.abs(u - mirror)) < PARITY_TOL:
+        return "even"
+    return "none"
+
+
+def _turns(values, a, b):
+    """Whether the sampled parameter turns back between points a and b (or at them)."""
+    lo, hi = max(a - 1, 0), min(b + 1, len(values) - 1)
+    d = np.diff(values[lo:hi + 1])
+    return bool(np.any(d[1:] * d[:-1] < 0))
+
+
+def branch_points(br, fixed="w", scene=None, tol=1e-8, comm=MPI.COMM_WORLD):
+    """The changes of the m = 0 index along a Branch, located and classified.
+
+    Returns a list of dicts {kind ("fold", "pitchfork", "transcritical"), parameter,
+    value, index_before, index_after, symmetry ("odd", "even", "none": the null vector
+    under z -> -z; "none" for an asymmetric shape), between [i, j] (the points of br
+    around it), located, eigenvalue}; a branch point also carries "solution" (the
+    Result there) and "null_vector" {s, u}; jsonable() makes the list JSON-ready.
+    Fold points of an arclength branch (where the index is zero to the discretisation
+    error, so its sign is noise) are not compared. scene: the branch's scene (default:
+    from its first point, ungraded); tol: the bisection's tolerance in the parameter.
+    """
+    name, points = br.parameter, br.points
+    grading = scene.grading if scene is not None else 0.0
+    index = m0_indices(points, fixed, comm, grading)
+    fold_at = {f["index"]: f for f in br.folds}
+    usable = [i for i, k in enumerate(index) if k is not None and i not in fold_at]
+    values = np.array([getattr(p, name) for p in points])
+    out = []
+    for a, b in zip(usable, usable[1:]):
+        if index[a] == index[b]:
+            continue
+        event = {"parameter": name, "index_before": index[a], "index_after": index[b],
+                 "between": [a, b], "fixed": fixed}
+        folds = [fold_at[k] for k in range(a + 1, b) if k in fold_at]
+        if folds or _turns(values, a, b):
+            f = folds[0] if folds else None
+            where = f["index"] if f else a + int(np.argmax(np.abs(values[a:b + 1] - values[a])))
+            shape = points[where]
+            event.update(kind="fold", value=float(f[name] if f else values[where]),
+                         located=bool(f and f.get("located")), eigenvalue=None,
+                         symmetry="even" if asymmetry(shape) < classify.SYMMETRY_TOL else "none")
+        else:
+            sc = (scene or scene_of(points[a], grading)).with_(**{name: values[a]})
+            event.update(locate(sc, name, points[a], points[b], min(index[a], index[b]),
+                                fixed, tol, comm))
+        out.append(event)
+    return out
+
+
+def locate(scene, name, before, after, j, fixed="w", tol=1e-8, comm=MPI.COMM_WORLD):
+    """The branch point between two Results of one branch where the (j+1)-th lowest m = 0
+    eigenvalue changes sign: regula falsi (Illinois) on lambda_j(parameter), each value
+    from a solve at fixed parameter started from the nearest solution; then the null
+    vector there and the classification (see branch_points)."""
+    solver = ShapeSolver(scene, comm)
+    st = None
+    near = {}
+
+    def lam(v):
+        nonlocal st
+        start = min(near, key=lambda x: abs(x - v)) if near else None
+        guess = near[start] if near else (before if abs(v - getattr(before, name)) <=
+                                          abs(v - getattr(after, name)) else after)
+        res = solve(scene.with_(**{name: v}), guess=guess, comm=comm, solver=solver)
+        if not res.converged:
+            raise RuntimeError(f"locating a branch point: no solution at {name} = {v} "
+                               f"({res.reason})")
+        near[v] = res
+        st = Stability(solver) if st is None else st
+        st.update()
+        return st.mode(0, fixed, n_eigs=j + 1)["eigenvalues"][j], res
+
+    a, b = getattr(before, name), getattr(after, name)
+    fa, fb = lam(a)[0], lam(b)[0]
+    if fa * fb > 0:
+        raise RuntimeError(f"the m = 0 eigenvalue {j} does not change sign between "
+                           f"{name} = {a} and {b} ({fa:.3g}, {fb:.3g})")
+    small = 1e-10 * max(abs(fa), abs(fb))
+    c, fc = b, fb
+    while abs(b - a) > tol and abs(fc) > small:
+        c = b - fb * (b - a) / (fb - fa)
+        fc = lam(c)[0]
+        if fc * fb < 0:
+            a, fa = b, fb
+        else:
+            fa /= 2  # Illinois: the retained end's value halved
+        b, fb = c, fc
+    if abs(fc) > small:
+        c = b - fb * (b - a) / (fb - fa)
+        fc = lam(c)[0]
+    res = near[c]
+    st.update()
+    mode = st.lowest_mode(0, fixed, nth=j)
+    symmetric = asymmetry(res) < classify.SYMMETRY_TOL
+    sym = parity(mode["s"], mode["u"]) if symmetric else "none"
+    return {"kind": "pitchfork" if sym == "odd" else "transcritical", "value": float(c),
+            "located": True, "eigenvalue": float(fc), "symmetry": sym, "solution": res,
+            "null_vector": {"s": mode["s"].tolist(), "u": mode["u"].tolist()}}
+
+
+def jsonable(events):
+    """The list of branch_points with each solution as its JSON dict."""
+    return [dict(e, solution=e["solution"].as_dict()) if "solution" in e else dict(e)
+            for e in events]
+
+
+def perturbed_guess(res, s_u, u, eps):
+    """A guess dict: res's profile displaced by eps * u(s) along its outward normal
+    (sin psi, -cos psi) in the (r, z) plane (u at the nodes s_u, any mesh), with psi,
+    kappa and the length recomputed from the displaced curve."""
+    prof = {k: np.asarray(res.profile[k], dtype=float) for k in ("s", "r", "z", "psi")}
+    s, psi = prof["s"], prof["psi"]
+    u = np.asarray(u, dtype=float)
+    d = eps * np.interp(s, np.asarray(s_u, dtype=float) * s[-1] / s_u[-1], u / np.abs(u).max())
+    r = prof["r"] + d * np.sin(psi)
+    z = prof["z"] - d * np.cos(psi)
+    r[0] = r[-1] = 0.0
+    dr, dz = np.gradient(r, s), np.gradient(z, s)
+    ds = np.hypot(dr, dz)
+    sn = np.concatenate([[0.0], np.cumsum(0.5 * (ds[1:] + ds[:-1]) * np.diff(s))])
+    psin = np.unwrap(np.arctan2(dz, dr))
+    psin += -psin[0]  # the lower pole: psi = 0
+    k1 = np.gradient(psin, sn)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        k2 = np.where(r > 1e-9 * sn[-1], np.sin(psin) / r, k1)
+    return {"t": sn / sn[-1], "psi": psin, "kappa": k1 + k2, "r": r, "L": float(sn[-1]),
+            "p0": res.p0, "p_ext": res.p_ext, "w": res.w}
+
+
+def switch(scene, point, name="reduced_volume", offsets=(2e-3, 5e-3, 1e-2),
+           amplitudes=(0.05, 0.1, 0.2, 0.4), comm=MPI.COMM_WORLD):
+    """The first points of the two halves of a pitchfork's new branch.
+
+    point: a branch point of branch_points (its solution and null vector). For each
+    offset (the parameter's distance from the point) on both sides and each amplitude
+    eps (times R; the null vector has max |u| = 1), solve at value +- offset from the
+    solution displaced by +eps and by -eps times the null vector; the first pair that
+    converges to up-down asymmetric shapes (asymmetry > ASYMMETRY_MIN) is returned as
+    (side, [Result from +eps, Result from -eps]), side = +-1 the parameter's direction
+    away from the point. Raises RuntimeError if none does.
+    """
+    base, nv = point["solution"], point["null_vector"]
+    R = scene.radius
+    solver = ShapeSolver(scene.with_(**{name: point["value"]}), comm)
+    tried = []
+    for off in offsets:
+        for side in (-1, 1):
+            here = scene.with_(**{name: point["value"] + side * off})
+            for eps in amplitudes:
+                pair = []
+                for sign in (1, -1):
+                    g = perturbed_guess(base, nv["s"], nv["u"], sign * eps * R)
+                    res = solve(here, guess=g, comm=comm, solver=solver)
+                    if not (res.converged and asymmetry(res) > ASYMMETRY_MIN):
+                        tried.append((side * off, sign * eps, res.reason,
+                                      asymmetry(res) if res.converged else None))
+                        break
+                    pair.append(res)
+                if len(pair) == 2:
+                    return side, pair
+    raise RuntimeError(f"no asymmetric solution near the branch point at {name} = "
+                       f"{point['value']}: tried (offset, eps, reason, asymmetry) {tried}")
+
+
+def follow(scene, side, pair, stop, ds=0.005, name="reduced_volume", comm=MPI.COMM_WORLD,
+           max_points=400):
+    """Both halves of a switched branch, each continued by arclength from its first point
+    (switch) away from the branch point, to the parameter value stop."""
+    out = []
+    for res in pair:
+        start = getattr(res, name)
+        if (stop - start) * side <= 0:
+            raise ValueError(f"stop {stop} is not on the new branch's side of {start}")
+        out.append(arclength(scene.with_(**{name: start}), name, start, stop, ds, guess=res,
+                             comm=comm, max_points=max_points))
+    return out

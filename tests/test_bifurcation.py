@@ -1,0 +1,135 @@
+"""Branch points on m = 0 and branch switching (fenics_membrane/bifurcation.py), P4 on 32
+cells: the symmetry-breaking pitchfork of Fig. 5's branch (w = 4) and the asymmetric pair
+it starts; at w = 0 the oblate branch's pitchfork, whose new branch is the stomatocyte
+branch, and that branch's fold, classified as a fold."""
+
+import math
+
+import numpy as np
+import pytest
+from mpi4py import MPI
+
+from fenics_membrane import Scene, branch, solve
+from fenics_membrane import bifurcation as bif
+
+C = MPI.COMM_SELF
+
+
+def test_parity_and_turns():
+    """The classification's two tests on exact samples: u(L - s) = -+ u(s), and a turn of
+    the sampled parameter."""
+    s = np.linspace(0.0, 3.0, 41) ** 1.0
+    assert bif.parity(s, np.cos(math.pi * s / 3)) == "odd"  # cos(pi - x) = -cos x
+    assert bif.parity(s, np.sin(math.pi * s / 3)) == "even"
+    assert bif.parity(s, np.cos(math.pi * s / 3) + 0.01) == "none"
+    v = np.array([0.60, 0.62, 0.64, 0.63, 0.61])
+    assert bif._turns(v, 1, 2) and bif._turns(v, 2, 3) and not bif._turns(v, 0, 1)
+
+
+@pytest.fixture(scope="module")
+def fig5_branch():
+    """Fig. 5's dumbbell branch (w = 4) from 0.58 to 0.63, P4/32, by the demo's route (the
+    prolate at rest at Vhat = 0.48, spun up to w = 4, then continued in Vhat)."""
+    coarse = Scene(cells=32, degree=4)
+    rest = branch(coarse, "reduced_volume", 0.95, 0.48, 0.01, guess="prolate", comm=C)
+    spun = branch(coarse.with_(reduced_volume=0.48), "w", 0, 4, 0.5, guess=rest.points[-1],
+                  comm=C)
+    scene = coarse.with_(reduced_volume=0.48, w=4.0)
+    near = branch(scene, "reduced_volume", None, None, None, guess=spun.points[-1], comm=C,
+                  values=[0.48, 0.53, 0.58, 0.59, 0.60, 0.61, 0.62, 0.63])
+    assert rest.completed and spun.completed and near.completed
+    near.points = near.points[2:]  # 0.58 .. 0.63
+    return scene, near
+
+
+@pytest.fixture(scope="module")
+def fig5_pitchfork(fig5_branch):
+    scene, br = fig5_branch
+    return scene, br, bif.branch_points(br, scene=scene, comm=C)
+
+
+def test_fig5_pitchfork_detected_and_classified(fig5_pitchfork):
+    """One index change on Fig. 5's branch from 0.58 to 0.63: the m = 0 index goes 0 -> 1 at
+    Vhat = 0.6184458 (README, P4 on 32 and 64 cells), a symmetry-breaking pitchfork (the
+    null vector is up-down odd; the parameter does not turn). Checked independently of
+    the regula falsi: the index on either side of the located value, 1e-6 away."""
+    scene, br, events = fig5_pitchfork
+    assert len(events) == 1
+    e = events[0]
+    print(f"Fig. 5 branch: {e['kind']} at Vhat = {e['value']:.9f} (index {e['index_before']} "
+          f"-> {e['index_after']}, null vector {e['symmetry']}, eigenvalue {e['eigenvalue']:.1e})")
+    assert (e["kind"], e["symmetry"], e["index_before"], e["index_after"]) == (
+        "pitchfork", "odd", 0, 1)
+    assert abs(e["value"] - 0.6184458) < 1e-7 and e["between"] == [3, 4]
+    u, s = np.array(e["null_vector"]["u"]), np.array(e["null_vector"]["s"])
+    # at the branch point the Jacobian is singular in the odd direction: Newton leaves an
+    # odd component of 1e-7 in the shape, and 3e-6 of even part in the null vector
+    assert np.max(np.abs(u + np.interp(s[-1] - s, s, u))) < bif.PARITY_TOL
+    assert np.max(np.abs(u - np.interp(s[-1] - s, s, u))) > 0.5
+    assert bif.asymmetry(e["solution"]) < 1e-6
+    side = {}
+    for dv in (-1e-6, 1e-6):
+        res = solve(scene.with_(reduced_volume=e["value"] + dv), guess=e["solution"], comm=C)
+        assert res.converged
+        side[dv] = bif.m0_indices([res], comm=C)[0]
+    assert side == {-1e-6: 0, 1e-6: 1}
+    assert bif.jsonable(events)[0]["solution"]["converged"] is True
+
+
+def test_fig5_switched_pair(fig5_pitchfork):
+    """The new branch: below the pitchfork, a pair of up-down asymmetric dumbbells (not the
+    symmetric solution of the same Vhat), mirror images of each other (the same p0 and
+    p_ext, r_+(s) = r_-(L - s)), each converged (SNES and the result's own checks); the
+    asymmetry grows as sqrt(Vhat* - Vhat) (the pitchfork's normal form); at Vhat = 0.60
+    p0 = 11.8036 (issue 15's scratch script: 11.80; P4/64 gives the same to 1e-8)."""
+    scene, br, events = fig5_pitchfork
+    side, pair = bif.switch(scene, events[0], comm=C)
+    assert side == -1
+    halves = bif.follow(scene, side, pair, 0.60, ds=0.005, comm=C)
+    vstar = events[0]["value"]
+    sym = {round(p.reduced_volume, 9): p for p in br.points}
+    for h in halves:
+        assert h.completed and not h.folds and all(p.converged for p in h.points)
+        assert all(bif.asymmetry(p) > 1e-2 for p in h.points)
+        # the pitchfork's normal form: asymmetry^2 proportional to Vhat* - Vhat nearby
+        c = [bif.asymmetry(p) ** 2 / (vstar - p.reduced_volume) for p in h.points[:2]]
+        print(f"asymmetry^2 / (Vhat* - Vhat) = {c[0]:.4f}, {c[1]:.4f}")
+        assert abs(c[0] / c[1] - 1) < 0.05
+    plus, minus = halves[0].points[-1], halves[1].points[-1]
+    print(f"asymmetric pair at Vhat = 0.60: p0 = {plus.p0:.8f}, {minus.p0:.8f} (scratch script "
+          f"11.80), p_ext = {plus.p_ext:.8f}; symmetric branch p0 = {sym[0.6].p0:.8f}")
+    assert abs(plus.reduced_volume - 0.6) < 1e-9 and abs(minus.reduced_volume - 0.6) < 1e-9
+    assert abs(plus.p0 - minus.p0) < 1e-9 * plus.p0
+    assert abs(plus.p_ext - minus.p_ext) < 1e-9 * abs(plus.p_ext)
+    assert abs(plus.p0 - 11.80) < 0.005 and abs(plus.p0 - sym[0.6].p0) > 0.1
+    s, r = (np.array(plus.profile[k]) for k in ("s", "r"))
+    r_minus = np.interp(s[-1] - s, np.array(minus.profile["s"]), np.array(minus.profile["r"]))
+    assert np.max(np.abs(r - r_minus)) < 1e-8 and np.max(np.abs(r - r[::-1])) > 1e-2
+
+
+def test_w0_oblate_pitchfork_to_the_stomatocyte_fold():
+    """w = 0: the oblate branch loses stability at Vhat = 0.51044 to an up-down odd mode
+    (README's stability table: 0.5104), a pitchfork; the branch switched from it is the
+    stomatocyte branch, which turns at its fold (0.66085 on P4/48, README), found here
+    without a start file and classified as a fold (index 1 -> 0, parameter turning), not a
+    branch point."""
+    scene = Scene(cells=32, degree=4)
+    ob = branch(scene, "reduced_volume", None, None, None, guess="oblate", comm=C,
+                values=[0.95, 0.75, 0.6, 0.55, 0.53, 0.51, 0.49])
+    assert ob.completed
+    events = bif.branch_points(ob, scene=scene, comm=C)
+    assert [(e["kind"], e["symmetry"], e["index_before"], e["index_after"]) for e in events] \
+        == [("pitchfork", "odd", 0, 1)]
+    vstar = events[0]["value"]
+    print(f"w = 0 oblate branch: pitchfork at Vhat = {vstar:.8f}")
+    assert abs(vstar - 0.5104) < 1e-4
+    side, pair = bif.switch(scene, events[0], comm=C)
+    assert side == 1 and all(p.klass == "stomatocyte" for p in pair)
+    sto = bif.follow(scene, side, pair[:1], 0.8, ds=0.01, comm=C, max_points=10)[0]
+    assert len(sto.folds) == 1 and sto.folds[0]["located"]
+    folds = bif.branch_points(sto, scene=scene, comm=C)
+    print(f"stomatocyte branch: {folds}")
+    assert len(folds) == 1
+    f = folds[0]
+    assert (f["kind"], f["index_before"], f["index_after"], f["symmetry"]) == ("fold", 1, 0, "none")
+    assert f["value"] == sto.folds[0]["reduced_volume"] and abs(f["value"] - 0.66085) < 1e-5

@@ -31,13 +31,14 @@ existing arclength continuation (fenics_membrane/api.py).
 """
 
 import math
+from dataclasses import dataclass, field
 from types import SimpleNamespace
 
 import numpy as np
 from mpi4py import MPI
 
 from . import classify
-from .api import arclength, solve
+from .api import Branch, arclength, solve
 from .scene import Scene
 from .solver import ShapeSolver
 from .stability import Stability, attach
@@ -93,7 +94,8 @@ def _turns(values, a, b):
 def branch_points(br, fixed="w", scene=None, tol=1e-8, comm=MPI.COMM_WORLD):
     """The changes of the m = 0 index along a Branch, located and classified.
 
-    Returns a list of dicts {kind ("fold", "pitchfork", "transcritical"), parameter,
+    Returns a list of dicts {kind ("fold", "pitchfork", "transcritical"; "branch point"
+    with a note where locating failed), parameter,
     value, index_before, index_after, symmetry ("odd", "even", "none": the null vector
     under z -> -z; "none" for an asymmetric shape), between [i, j] (the points of br
     around it), located, eigenvalue}; a branch point also carries "solution" (the
@@ -124,8 +126,13 @@ def branch_points(br, fixed="w", scene=None, tol=1e-8, comm=MPI.COMM_WORLD):
                          symmetry="even" if asymmetry(shape) < classify.SYMMETRY_TOL else "none")
         else:
             sc = (scene or scene_of(points[a], grading)).with_(**{name: values[a]})
-            event.update(locate(sc, name, points[a], points[b], min(index[a], index[b]),
-                                fixed, tol, comm))
+            try:
+                event.update(locate(sc, name, points[a], points[b], min(index[a], index[b]),
+                                    fixed, tol, comm))
+            except RuntimeError as err:  # a solve failed: the interval, unclassified
+                event.update(kind="branch point", value=float((values[a] + values[b]) / 2),
+                             located=False, eigenvalue=None, symmetry="unknown",
+                             note=f"not located: {err}")
         out.append(event)
     return out
 
@@ -185,6 +192,34 @@ def jsonable(events):
     """The list of branch_points with each solution as its JSON dict."""
     return [dict(e, solution=e["solution"].as_dict()) if "solution" in e else dict(e)
             for e in events]
+
+
+@dataclass
+class BranchWithPoints(Branch):
+    """A Branch whose JSON also lists its m = 0 index changes: {..., "branch_points":
+    [...]} (branch_points, each solution as its JSON dict)."""
+
+    branch_points: list = field(default_factory=list)
+
+    @classmethod
+    def of(cls, br, events):
+        return cls(parameter=br.parameter, completed=br.completed, points=br.points,
+                   folds=br.folds, branch_points=jsonable(events))
+
+    def as_dict(self):
+        return dict(super().as_dict(), branch_points=self.branch_points)
+
+
+def summary(event):
+    """One line for a branch point or fold."""
+    where = (f"at {event['parameter']} = {event['value']:.9g}" if event["located"] else
+             f"near {event['parameter']} = {event['value']:.6g} (not located)")
+    what = {"pitchfork": "symmetry-breaking pitchfork", "fold": "fold",
+            "transcritical": "transcritical branch point"}.get(event["kind"], event["kind"])
+    sym = {"odd": "null vector odd under z -> -z", "even": "null vector even under z -> -z",
+           "none": "no up-down symmetry"}.get(event["symmetry"], event.get("note", ""))
+    return (f"m = 0 index {event['index_before']} -> {event['index_after']} (fixed "
+            f"{event['fixed']}): {what} {where}, {sym}")
 
 
 def perturbed_guess(res, s_u, u, eps):

@@ -148,6 +148,21 @@ def _with_stability(args, obj, comm, quiet):
             print(stability.summary(res))
 
 
+def _with_branch_points(args, br, scene, comm, quiet):
+    """--branch-points: br with its m = 0 index changes (fenics_membrane/bifurcation.py),
+    one line each."""
+    if not getattr(args, "branch_points", False):
+        return br
+    from . import bifurcation
+    events = bifurcation.branch_points(br, scene=scene, comm=comm)
+    if not quiet:
+        for e in events:
+            print(bifurcation.summary(e))
+        if not events:
+            print("no change of the m = 0 index along the branch")
+    return bifurcation.BranchWithPoints.of(br, events)
+
+
 def parser():
     parts = __doc__.split("\n\n")  # title, commands (argparse lists them), the rest
     doc = [parts[0], "\n\n".join(parts[2:])]
@@ -177,6 +192,10 @@ def parser():
                    help="natural-parameter continuation (default), or pseudo-arclength, "
                         "which passes folds and locates them (--step is then the first "
                         "arclength step)")
+    b.add_argument("--branch-points", action="store_true",
+                   help="find where the m = 0 index at fixed w changes along the branch, "
+                        "locate and classify it (fold, pitchfork, transcritical; JSON: "
+                        "branch_points)")
     b.add_argument("--max-points", type=int, default=None,
                    help="at most this many points (arclength: 400 by default; natural: "
                         "100000, the grid is refused beyond)")
@@ -504,6 +523,10 @@ def _run(args, comm):
     if getattr(args, "stability", False) and args.c_kappa == 0:
         raise InputError("--stability needs --c-kappa > 0: without bending the discrete second "
                          "variation has spurious modes (its index depends on the mesh)")
+    if getattr(args, "branch_points", False) and (
+            args.c_kappa == 0 or scene.p_ext is not None or scene.angular_momentum is not None):
+        raise InputError("--branch-points works at given Vhat and w with --c-kappa > 0 (it "
+                         "uses the m = 0 second variation at fixed w)")
     guess = api.load_start(args.start) if args.start else args.guess
     if args.guess_harmonics:
         guess = _harmonics(args.guess_harmonics, scene.area)
@@ -580,6 +603,7 @@ def _branch(args, api, scene, guess, comm, quiet):
             print(f"branch {'completed' if br.completed else 'NOT completed'}: "
                   f"{len(br.points)} points", flush=True)
         _with_stability(args, br, comm, quiet)
+        br = _with_branch_points(args, br, scene, comm, quiet)
     except KeyboardInterrupt:  # the points are converged: save them, as above
         saved = " and ".join(p for p in (_save(api.save_json, br, args.json, False, comm, False),
                                          _save(api.save_csv, br, args.csv, False, comm, False))

@@ -133,3 +133,29 @@ def test_w0_oblate_pitchfork_to_the_stomatocyte_fold():
     f = folds[0]
     assert (f["kind"], f["index_before"], f["index_after"], f["symmetry"]) == ("fold", 1, 0, "none")
     assert f["value"] == sto.folds[0]["reduced_volume"] and abs(f["value"] - 0.66085) < 1e-5
+
+
+def test_cli_branch_points(tmp_path):
+    """branch --branch-points: one line per index change, and "branch_points" in the JSON
+    (each with its solution), which Branch.load still reads; refused where the m = 0
+    operator at fixed w is not the one (exit 2, one line)."""
+    import json
+    import subprocess
+    import sys
+    from conftest import ROOT
+    from fenics_membrane import Branch
+    out = tmp_path / "oblate.json"
+    run = lambda *a: subprocess.run([sys.executable, "-m", "fenics_membrane", "branch", *a],  # noqa: E731
+                                    capture_output=True, text=True, cwd=ROOT, timeout=600)
+    p = run("--from", "0.95", "--to", "0.49", "--step", "0.08", "--cells", "24", "--degree", "4",
+            "--branch-points", "--json", str(out))
+    assert p.returncode == 0, p.stderr
+    lines = [line for line in p.stdout.splitlines() if line.startswith("m = 0 index")]
+    assert len(lines) == 1 and "symmetry-breaking pitchfork at reduced_volume = 0.5104" in lines[0]
+    d = json.loads(out.read_text())
+    (e,) = d["branch_points"]
+    assert (e["kind"], e["symmetry"], e["index_before"], e["index_after"]) == ("pitchfork", "odd", 0, 1)
+    assert abs(e["value"] - 0.51044) < 1e-4 and e["solution"]["converged"] is True
+    assert len(Branch.load(str(out)).points) == len(d["points"])
+    p = run("--from", "0.95", "--to", "0.9", "--step", "0.05", "--c-kappa", "0", "--branch-points")
+    assert p.returncode == 2 and p.stderr.count("\n") == 1 and "--branch-points" in p.stderr

@@ -140,11 +140,15 @@ def branch_points(br, fixed="w", scene=None, tol=1e-8, comm=MPI.COMM_WORLD):
 def locate(scene, name, before, after, j, fixed="w", tol=1e-8, comm=MPI.COMM_WORLD):
     """The branch point between two Results of one branch where the (j+1)-th lowest m = 0
     eigenvalue changes sign: regula falsi (Illinois) on lambda_j(parameter), each value
-    from a solve at fixed parameter started from the nearest solution; then the null
-    vector there and the classification (see branch_points)."""
+    from a solve at fixed parameter started from the nearest solution, until the bracket
+    is below tol. The value is the secant root of the two innermost evaluations (one on
+    each side); the solution and the null vector are those of the evaluation nearest to
+    it (not a solve at the root itself: there the Jacobian is singular, and Newton from a
+    neighbour can fail, as on P4/64 at the oblate pitchfork). Classified as in
+    branch_points; "bracket" is the final interval."""
     solver = ShapeSolver(scene, comm)
     st = None
-    near = {}
+    near, lams = {}, {}
 
     def lam(v):
         nonlocal st
@@ -155,36 +159,46 @@ def locate(scene, name, before, after, j, fixed="w", tol=1e-8, comm=MPI.COMM_WOR
         if not res.converged:
             raise RuntimeError(f"locating a branch point: no solution at {name} = {v} "
                                f"({res.reason})")
-        near[v] = res
         st = Stability(solver) if st is None else st
         st.update()
-        return st.mode(0, fixed, n_eigs=j + 1)["eigenvalues"][j], res
+        near[v], lams[v] = res, st.mode(0, fixed, n_eigs=j + 1)["eigenvalues"][j]
+        return lams[v]
 
     a, b = getattr(before, name), getattr(after, name)
-    fa, fb = lam(a)[0], lam(b)[0]
+    fa, fb = lam(a), lam(b)
     if fa * fb > 0:
         raise RuntimeError(f"the m = 0 eigenvalue {j} does not change sign between "
                            f"{name} = {a} and {b} ({fa:.3g}, {fb:.3g})")
     small = 1e-10 * max(abs(fa), abs(fb))
-    c, fc = b, fb
+    fc = fb
     while abs(b - a) > tol and abs(fc) > small:
         c = b - fb * (b - a) / (fb - fa)
-        fc = lam(c)[0]
+        try:
+            fc = lam(c)
+        except RuntimeError:
+            if len(near) < 4:  # not near the root yet: a real failure
+                raise
+            break  # at the root to the solves' accuracy (see above)
         if fc * fb < 0:
             a, fa = b, fb
         else:
             fa /= 2  # Illinois: the retained end's value halved
         b, fb = c, fc
-    if abs(fc) > small:
-        c = b - fb * (b - a) / (fb - fa)
-        fc = lam(c)[0]
-    res = near[c]
+    neg = max((v for v in lams if lams[v] < 0), key=lambda v: lams[v])
+    pos = min((v for v in lams if lams[v] >= 0), key=lambda v: lams[v])
+    value = neg - lams[neg] * (pos - neg) / (lams[pos] - lams[neg])
+    best = min(near, key=lambda v: abs(v - value))
+    res = solve(scene.with_(**{name: best}), guess=near[best], comm=comm, solver=solver)
+    if not res.converged:
+        raise RuntimeError(f"locating a branch point: the solve at {name} = {best} failed "
+                           f"again ({res.reason})")
     st.update()
     mode = st.lowest_mode(0, fixed, nth=j)
     symmetric = asymmetry(res) < classify.SYMMETRY_TOL
     sym = parity(mode["s"], mode["u"]) if symmetric else "none"
-    return {"kind": "pitchfork" if sym == "odd" else "transcritical", "value": float(c),
-            "located": True, "eigenvalue": float(fc), "symmetry": sym, "solution": res,
+    return {"kind": "pitchfork" if sym == "odd" else "transcritical", "value": float(value),
+            "located": True, "eigenvalue": float(lams[best]), "symmetry": sym,
+            "bracket": sorted([float(neg), float(pos)]), "solution": res,
             "null_vector": {"s": mode["s"].tolist(), "u": mode["u"].tolist()}}
 
 
@@ -281,14 +295,20 @@ def switch(scene, point, name="reduced_volume", offsets=(2e-3, 5e-3, 1e-2),
 
 
 def follow(scene, side, pair, stop, ds=0.005, name="reduced_volume", comm=MPI.COMM_WORLD,
-           max_points=400):
+           max_points=400, max_ds=None):
     """Both halves of a switched branch, each continued by arclength from its first point
-    (switch) away from the branch point, to the parameter value stop."""
+    (switch) away from the branch point, to the parameter value stop (api.arclength: ds
+    the first step, max_ds the largest, default 4 ds).
+
+    Keep max_ds small where the branch folds: api.locate_fold's result depends on the
+    samples' spread (measured on the stomatocyte branch switched from the w = 0 oblate
+    pitchfork, P4/32: ds 0.005, or 0.01 with max_ds 0.01, give 0.66085026; ds 0.01 alone
+    0.66084861, ds 0.02 0.66069221)."""
     out = []
     for res in pair:
         start = getattr(res, name)
         if (stop - start) * side <= 0:
             raise ValueError(f"stop {stop} is not on the new branch's side of {start}")
         out.append(arclength(scene.with_(**{name: start}), name, start, stop, ds, guess=res,
-                             comm=comm, max_points=max_points))
+                             comm=comm, max_points=max_points, max_ds=max_ds))
     return out

@@ -110,9 +110,9 @@ def test_fig5_switched_pair(fig5_pitchfork):
 def test_w0_oblate_pitchfork_to_the_stomatocyte_fold():
     """w = 0: the oblate branch loses stability at Vhat = 0.51044 to an up-down odd mode
     (README's stability table: 0.5104), a pitchfork; the branch switched from it is the
-    stomatocyte branch, which turns at its fold (0.66085 on P4/48, README), found here
-    without a start file and classified as a fold (index 1 -> 0, parameter turning), not a
-    branch point."""
+    stomatocyte branch (the README's, through p0 = 2.5174 at 0.59), which turns at its fold
+    (0.66085032 on P4/48, README), found here without a start file and classified as a
+    fold (index 1 -> 0, parameter turning), not a branch point."""
     scene = Scene(cells=32, degree=4)
     ob = branch(scene, "reduced_volume", None, None, None, guess="oblate", comm=C,
                 values=[0.95, 0.75, 0.6, 0.55, 0.53, 0.51, 0.49])
@@ -125,14 +125,21 @@ def test_w0_oblate_pitchfork_to_the_stomatocyte_fold():
     assert abs(vstar - 0.5104) < 1e-4
     side, pair = bif.switch(scene, events[0], comm=C)
     assert side == 1 and all(p.klass == "stomatocyte" for p in pair)
-    sto = bif.follow(scene, side, pair[:1], 0.8, ds=0.01, comm=C, max_points=10)[0]
+    sto = bif.follow(scene, side, pair[:1], 0.8, ds=0.01, comm=C, max_points=20,
+                     max_ds=0.01)[0]
     assert len(sto.folds) == 1 and sto.folds[0]["located"]
     folds = bif.branch_points(sto, scene=scene, comm=C)
     print(f"stomatocyte branch: {folds}")
     assert len(folds) == 1
     f = folds[0]
     assert (f["kind"], f["index_before"], f["index_after"], f["symmetry"]) == ("fold", 1, 0, "none")
-    assert f["value"] == sto.folds[0]["reduced_volume"] and abs(f["value"] - 0.66085) < 1e-5
+    # README: 0.66085032 (P4/48, from the harmonics start); P4/32 from that start: 0.66085027
+    assert f["value"] == sto.folds[0]["reduced_volume"] and abs(f["value"] - 0.6608503) < 1e-6
+    # the README's stomatocyte (its start at 0.59: p0 = 2.51743157, P4/48): the same branch
+    k = sto.folds[0]["index"]
+    at59 = solve(scene.with_(reduced_volume=0.59), comm=C,
+                 guess=min(sto.points[:k], key=lambda p: abs(p.reduced_volume - 0.59)))
+    assert at59.converged and abs(at59.p0 - 2.51743157) < 1e-7
 
 
 def test_cli_branch_points(tmp_path):
@@ -145,7 +152,7 @@ def test_cli_branch_points(tmp_path):
     from conftest import ROOT
     from fenics_membrane import Branch
     out = tmp_path / "oblate.json"
-    run = lambda *a: subprocess.run([sys.executable, "-m", "fenics_membrane", "branch", *a],  # noqa: E731
+    run = lambda *a: subprocess.run([sys.executable, "-m", "fenics_membrane", "branch", *a],
                                     capture_output=True, text=True, cwd=ROOT, timeout=600)
     p = run("--from", "0.95", "--to", "0.49", "--step", "0.08", "--cells", "24", "--degree", "4",
             "--branch-points", "--json", str(out))

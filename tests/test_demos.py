@@ -114,3 +114,13 @@ def test_demo_weak_form():
         ours, package, paper = (float(x) for x in rows[key])
         assert paper == t[key][i] and matches_printed(ours, paper)
         assert abs(ours - package) < 1e-8 * abs(paper)  # the same forms as ShapeSolver
+
+
+def test_demo_branch_switching(tmp_path):
+    p = subprocess.run([sys.executable, str(ROOT / "demos/demo_branch_switching.py"), "--to", "0.6",
+                        "--out", str(tmp_path)], capture_output=True, text=True, timeout=600)
+    assert p.returncode == 0, p.stderr
+    assert "pitchfork at Vhat = 0.61844" in p.stdout
+    (line,) = [r for r in p.stdout.splitlines() if r.startswith("Vhat = 0.60: asymmetric")]
+    assert abs(float(line.split("p0 = ")[1].split()[0]) - 11.8036) < 1e-4  # issue 15: 11.80
+    assert (tmp_path / "branch_switching.png").stat().st_size > 10_000

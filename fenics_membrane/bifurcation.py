@@ -85,10 +85,12 @@ def parity(s, u):
 
 
 def _turns(values, a, b):
-    """Whether the sampled parameter turns back between points a and b (or at them)."""
+    """The point where the sampled parameter turns back between points a and b (at them,
+    or at their neighbours a - 1, b + 1), or None."""
     lo, hi = max(a - 1, 0), min(b + 1, len(values) - 1)
     d = np.diff(values[lo:hi + 1])
-    return bool(np.any(d[1:] * d[:-1] < 0))
+    turn = np.flatnonzero(d[1:] * d[:-1] < 0)
+    return int(lo + 1 + turn[0]) if len(turn) else None
 
 
 def branch_points(br, fixed="w", scene=None, tol=1e-8, comm=MPI.COMM_WORLD):
@@ -103,6 +105,8 @@ def branch_points(br, fixed="w", scene=None, tol=1e-8, comm=MPI.COMM_WORLD):
     Fold points of an arclength branch (where the index is zero to the discretisation
     error, so its sign is noise) are not compared. scene: the branch's scene (default:
     from its first point, ungraded); tol: the bisection's tolerance in the parameter.
+    fixed: "w", the branch's own problem; "J" counts the fixed-J index instead, whose
+    changes along a branch at fixed w mark changes of stability, not branch points of it.
     """
     name, points = br.parameter, br.points
     grading = scene.grading if scene is not None else 0.0
@@ -117,9 +121,10 @@ def branch_points(br, fixed="w", scene=None, tol=1e-8, comm=MPI.COMM_WORLD):
         event = {"parameter": name, "index_before": index[a], "index_after": index[b],
                  "between": [a, b], "fixed": fixed}
         folds = [fold_at[k] for k in range(a + 1, b) if k in fold_at]
-        if folds or _turns(values, a, b):
+        turn = _turns(values, a, b)
+        if folds or turn is not None:
             f = folds[0] if folds else None
-            where = f["index"] if f else a + int(np.argmax(np.abs(values[a:b + 1] - values[a])))
+            where = f["index"] if f else turn
             shape = points[where]
             event.update(kind="fold", value=float(f[name] if f else values[where]),
                          located=bool(f and f.get("located")), eigenvalue=None,

@@ -18,12 +18,13 @@ C = MPI.COMM_SELF
 def test_parity_and_turns():
     """The classification's two tests on exact samples: u(L - s) = -+ u(s), and a turn of
     the sampled parameter."""
-    s = np.linspace(0.0, 3.0, 41) ** 1.0
+    s = np.linspace(0.0, 3.0, 41)
     assert bif.parity(s, np.cos(math.pi * s / 3)) == "odd"  # cos(pi - x) = -cos x
     assert bif.parity(s, np.sin(math.pi * s / 3)) == "even"
     assert bif.parity(s, np.cos(math.pi * s / 3) + 0.01) == "none"
     v = np.array([0.60, 0.62, 0.64, 0.63, 0.61])
-    assert bif._turns(v, 1, 2) and bif._turns(v, 2, 3) and not bif._turns(v, 0, 1)
+    assert bif._turns(v, 1, 2) == 2 and bif._turns(v, 2, 3) == 2  # the extreme sample
+    assert bif._turns(v, 0, 1) is None and bif._turns(v, 3, 4) is None  # monotone around
 
 
 @pytest.fixture(scope="module")

@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 from mpi4py import MPI
 
-from fenics_membrane import Scene, branch, solve
+from fenics_membrane import Branch, Scene, branch, solve
 from fenics_membrane import bifurcation as bif
 
 C = MPI.COMM_SELF
@@ -136,8 +136,14 @@ def test_w0_oblate_pitchfork_to_the_stomatocyte_fold():
     assert (f["kind"], f["index_before"], f["index_after"], f["symmetry"]) == ("fold", 1, 0, "none")
     # README: 0.66085032 (P4/48, from the harmonics start); P4/32 from that start: 0.66085027
     assert f["value"] == sto.folds[0]["reduced_volume"] and abs(f["value"] - 0.6608503) < 1e-6
-    # the README's stomatocyte (its start at 0.59: p0 = 2.51743157, P4/48): the same branch
+    # without the located fold (a branch given as samples), the turn of the sampled
+    # parameter still makes it a fold, at the extreme sample
     k = sto.folds[0]["index"]
+    bare = Branch(sto.parameter, sto.completed, sto.points[:k] + sto.points[k + 1:])
+    (g,) = bif.branch_points(bare, scene=scene, comm=C)
+    assert (g["kind"], g["located"], g["index_before"], g["index_after"]) == ("fold", False, 1, 0)
+    assert g["value"] == max(p.reduced_volume for p in bare.points)
+    # the README's stomatocyte (its start at 0.59: p0 = 2.51743157, P4/48): the same branch
     at59 = solve(scene.with_(reduced_volume=0.59), comm=C,
                  guess=min(sto.points[:k], key=lambda p: abs(p.reduced_volume - 0.59)))
     assert at59.converged and abs(at59.p0 - 2.51743157) < 1e-7
@@ -151,7 +157,6 @@ def test_cli_branch_points(tmp_path):
     import subprocess
     import sys
     from conftest import ROOT
-    from fenics_membrane import Branch
     out = tmp_path / "oblate.json"
     run = lambda *a: subprocess.run([sys.executable, "-m", "fenics_membrane", "branch", *a],
                                     capture_output=True, text=True, cwd=ROOT, timeout=600)

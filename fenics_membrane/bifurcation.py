@@ -307,7 +307,7 @@ def follow(scene, side, pair, stop, ds=0.005, name="reduced_volume", comm=MPI.CO
 
     Keep max_ds small where the branch folds: api.locate_fold's result depends on the
     samples' spread (measured on the stomatocyte branch switched from the w = 0 oblate
-    pitchfork, P4/32: ds 0.005, or 0.01 with max_ds 0.01, give 0.66085026; ds 0.01 alone
+    pitchfork, P4/32: ds 0.005, or 0.01 with max_ds 0.01, give 0.6608503; ds 0.01 alone
     0.66084861, ds 0.02 0.66069221)."""
     out = []
     for res in pair:

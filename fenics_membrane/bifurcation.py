@@ -31,14 +31,13 @@ existing arclength continuation (fenics_membrane/api.py).
 """
 
 import math
-from dataclasses import dataclass, field
 from types import SimpleNamespace
 
 import numpy as np
 from mpi4py import MPI
 
 from . import classify
-from .api import Branch, arclength, solve
+from .api import arclength, solve
 from .scene import Scene
 from .solver import ShapeSolver
 from .stability import Stability, attach
@@ -213,20 +212,11 @@ def jsonable(events):
             for e in events]
 
 
-@dataclass
-class BranchWithPoints(Branch):
-    """A Branch whose JSON also lists its m = 0 index changes: {..., "branch_points":
-    [...]} (branch_points, each solution as its JSON dict)."""
-
-    branch_points: list = field(default_factory=list)
-
-    @classmethod
-    def of(cls, br, events):
-        return cls(parameter=br.parameter, completed=br.completed, points=br.points,
-                   folds=br.folds, branch_points=jsonable(events))
-
-    def as_dict(self):
-        return dict(super().as_dict(), branch_points=self.branch_points)
+def record(br, events):
+    """br with its branch points in its JSON: Branch.extra["branch_points"] (jsonable;
+    a loaded file keeps them there)."""
+    br.extra["branch_points"] = jsonable(events)
+    return br
 
 
 def summary(event):

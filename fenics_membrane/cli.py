@@ -160,7 +160,7 @@ def _with_branch_points(args, br, scene, comm, quiet):
             print(bifurcation.summary(e))
         if not events:
             print("no change of the m = 0 index along the branch")
-    return bifurcation.BranchWithPoints.of(br, events)
+    return bifurcation.record(br, events)
 
 
 def parser():

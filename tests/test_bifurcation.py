@@ -169,6 +169,7 @@ def test_cli_branch_points(tmp_path):
     (e,) = d["branch_points"]
     assert (e["kind"], e["symmetry"], e["index_before"], e["index_after"]) == ("pitchfork", "odd", 0, 1)
     assert abs(e["value"] - 0.51044) < 1e-4 and e["solution"]["converged"] is True
-    assert len(Branch.load(str(out)).points) == len(d["points"])
+    back = Branch.load(str(out))
+    assert len(back.points) == len(d["points"]) and back.extra["branch_points"] == d["branch_points"]
     p = run("--from", "0.95", "--to", "0.9", "--step", "0.05", "--c-kappa", "0", "--branch-points")
     assert p.returncode == 2 and p.stderr.count("\n") == 1 and "--branch-points" in p.stderr

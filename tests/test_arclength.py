@@ -67,10 +67,14 @@ def test_fold_located_independently_of_the_step(stomatocyte, through_fold):
 
 
 def test_oblate_stomatocyte_energy_crossing(through_fold):
-    """Seifert et al. (1991): the oblate and stomatocyte energies cross at Vhat = 0.592."""
+    """Seifert et al. (1991): the oblate and stomatocyte energies cross at Vhat = 0.592; this
+    project and two independent codes give 0.5912 (0.591189: P4 on 48 and 96 cells agree to
+    3e-8 when both branches are sampled every 5e-4 around the crossing; the cubic through
+    the arclength points at ds = 0.01 is within 1e-6 of that, at ds = 0.005 within 5e-5)."""
     oblate = branch(SCENE, "reduced_volume", 0.95, 0.55, 0.01, guess="oblate")
     found = [v for piece in through_fold.pieces() for v in crossings(oblate, piece)]
     assert len(found) == 1 and abs(found[0] - 0.592) < 0.002
+    assert abs(found[0] - 0.5912) < 5e-5  # to the four digits of the independent references
 
 
 def test_arclength_matches_natural_continuation_away_from_folds():

@@ -18,8 +18,8 @@
 #
 # $$ \frac{1}{R_1} + \frac{1}{R_2} = c_0 . $$
 #
-# The form $1/R_1 + 1/R_2 = c_0/2$ is also found in the literature, written in other
-# conventions for c0; this demo decides between the two by computation. It follows a
+# The form $1/R_1 + 1/R_2 = c_0/2$ is also quoted; this demo decides between the two by
+# computation. It follows a
 # budding branch at fixed c0 = 3 in the reduced volume until the neck closes, measures
 # the radii of the two lobes from the curvature at their poles,
 # $R_i = 2/\kappa(\text{pole}_i)$, and prints the residual
@@ -28,8 +28,9 @@
 #
 # Two more checks of the same limit. Two spheres of total area $4\pi$ cannot satisfy
 # $1/R_1 + 1/R_2 = c_0/2 = 1.5$ at all: $1/R_1 + 1/R_2 \ge 2\sqrt 2$ for them. And the
-# two spheres that satisfy $1/R_1 + 1/R_2 = 3$ have a reduced volume $\hat V^*$ that
-# the branch's own $\hat V$ approaches as the neck closes.
+# two spheres that satisfy $1/R_1 + 1/R_2 = 3$ have a reduced volume $\hat V^* = 0.7458$;
+# the branch's own $\hat V$, extrapolated to a closed neck, comes near it (0.752 on
+# P4/512, 0.757 on P4/128: the extrapolation from necks of 0.005 to 0.05 is rough).
 
 import argparse
 import math
@@ -52,7 +53,8 @@ scene = Scene(reduced_volume=0.85, c0=C0, cells=args.cells, degree=args.degree)
 # A pear at Vhat = 0.85: the sphere plus P2, P3 and P4 modes, solved on a coarse mesh
 # first, then on the requested one.
 
-coarse = solve(scene.with_(cells=128, degree=4), guesses.sphere_harmonics({2: 0.3, 3: 0.3, 4: 0.1}, scene.area))
+start = guesses.sphere_harmonics({2: 0.3, 3: 0.3, 4: 0.1}, scene.area)
+coarse = solve(scene.with_(cells=128, degree=4), start)
 pear = solve(scene, coarse)
 if not pear.converged:
     raise SystemExit(f"no pear at Vhat = 0.85, c0 = {C0}: {pear.reason}")
@@ -146,7 +148,7 @@ print(f"limit shape: R1 = {r1:.5f}, R2 = {r2:.5f}, Vhat* = {r1**3 + r2**3:.5f}; 
 plt = plotting.pyplot()
 fig, (ax, bx) = plt.subplots(1, 2, figsize=(11, 4.8), gridspec_kw={"width_ratios": [1.4, 1]})
 shown = [(points[0], f"pear, neck {min(n['r'] for n in points[0].necks):.3f}")]
-shown += [(budding[i], f"neck {neck[i]:.3f}") for i in rows[1::2] + rows[-1:]]
+shown += [(budding[i], f"neck {neck[i]:.4f}") for i in sorted(set(rows[1::2] + rows[-1:]))]
 for k, (p, name) in enumerate(shown):
     r, z = (np.asarray(p.profile[c]) for c in ("r", "z"))
     line, = ax.plot(r + 2.1 * k, z - z[0], lw=1.3, label=name)
@@ -159,8 +161,7 @@ ax.set_aspect("equal")
 ax.set_xlabel("r (each shape about its own axis)")
 ax.set_ylabel("z")
 ax.set_title(rf"budding at $c_0 = {C0:g}$, $c_\kappa = 1$, $A = 4\pi$")
-ax.legend(fontsize=7, loc="upper left", ncol=2)
-ax.set_ylim(-0.1, 3.6)
+ax.legend(fontsize=8, loc="upper center", bbox_to_anchor=(0.5, -0.2), ncol=3)
 bx.loglog(neck, residual, "o-", ms=3, label=r"$1/R_1 + 1/R_2 - c_0$")
 bx.loglog(neck, rival, "s--", ms=3, label=r"$1/R_1 + 1/R_2 - c_0/2$")
 bx.loglog(neck, residual[-1] * neck / neck[-1], ":", color="0.5", label="slope 1")

@@ -3,6 +3,8 @@
 import subprocess
 import sys
 
+import numpy as np
+
 from conftest import ROOT, TABLES, matches_printed
 
 
@@ -73,6 +75,20 @@ def test_demo_energy_crossings(tmp_path):
            if "cross at" in line]
     assert len(got) == 2 and abs(got[0] - 0.652) < 0.003 and abs(got[1] - 0.592) < 0.003
     assert "fold" in p.stdout and (tmp_path / "energy_crossings.png").exists()
+
+
+def test_demo_budding(tmp_path):
+    p = subprocess.run([sys.executable, str(ROOT / "demos/demo_budding.py"), "--cells", "96",
+                        "--out", str(tmp_path)], capture_output=True, text=True, timeout=600)
+    assert p.returncode == 0, p.stderr
+    rows = [[float(x) for x in line.split()[:6]] for line in p.stdout.splitlines()
+            if line[:9].strip().startswith("0.")]
+    neck, res, rival = (np.array([r[k] for r in rows]) for k in (1, 4, 5))
+    assert len(rows) >= 3 and np.all(np.diff(neck) < 0) and np.all(np.diff(res) < 0)
+    assert np.allclose(rival - res, 1.5)  # the c0/2 form, c0 = 3
+    closed = float(p.stdout.split("extrapolated to a closed neck: ")[1].split()[0])
+    assert abs(closed) < 0.05 < res[-1]
+    assert (tmp_path / "budding.png").stat().st_size > 10_000
 
 
 def test_demo_w4_discover(tmp_path):

@@ -297,9 +297,12 @@ def locate_fold(problem, name, samples, make_result, refinements=(8.0, 64.0)):
     smooth with its extremum at the fold. The vertex of the parabola through the three
     samples is refined by corrector solves at sigma* and sigma* +- delta (delta = the
     samples' spread / 8, then / 64): the error of the vertex falls as delta^4, so the fold
-    is located to round-off of the parameter, whatever the step size. Returns (where,
-    Result, value) with where in {1, 2} (before or after the middle sample), or None if a
-    solve failed.
+    is located to round-off of the parameter. Samples too far apart for the parabola can
+    put its vertex outside the bracket of the trial points: it is then re-centred there at
+    the same delta until it falls inside, and the fold is accepted only if no value
+    evaluated on the way is beyond it. Returns (where, Result, value) with where in {1, 2} (before
+    or after the middle sample), or None if a solve failed or the fold was not pinned down
+    (the branch then reports it unlocated).
     """
     Pa = samples[0]
     t = _unit(problem, _comb(samples[2], -1.0, Pa))
@@ -318,19 +321,38 @@ def locate_fold(problem, name, samples, make_result, refinements=(8.0, 64.0)):
         res = make_result(ok, reason, its, seconds)
         return (res, P[1]) if res.converged else None
 
-    for div in refinements:
-        if est is None or not sig[0] < est[0] < sig[2]:
+    # the turn is a maximum of lam if the middle sample is above the outer ones
+    sign = 1.0 if samples[1][1] > samples[0][1] else -1.0
+    seen = [(sig[i], samples[i][1]) for i in range(3)]
+    if est is None:
+        return None
+    center, d = est[0], spread / refinements[0]
+    for _ in range(4 * len(refinements)):
+        if not sig[0] < center < sig[2]:
             return None
-        d = spread / div
-        trial = [at(est[0] + k * d) for k in (-1, 0, 1)]
+        trial = [at(center + k * d) for k in (-1, 0, 1)]
         if any(r is None for r in trial):
             return None
-        est = _quadratic_extremum([est[0] - d, est[0], est[0] + d], [r[1] for r in trial])
-    if est is None or not sig[0] < est[0] < sig[2]:
+        seen += [(center + k * d, r[1]) for k, r in zip((-1, 0, 1), trial)]
+        new = _quadratic_extremum([center - d, center, center + d], [r[1] for r in trial])
+        if new is None:
+            return None
+        inside = abs(new[0] - center) <= d  # the vertex within the trial bracket
+        center, est = new[0], new
+        if inside:
+            if d <= spread / refinements[-1] * (1 + 1e-12):
+                break
+            d /= refinements[-1] / refinements[0]
+    else:
+        return None  # the vertex kept moving: not pinned down
+    if not sig[0] < center < sig[2]:
         return None
-    found = at(est[0])
+    found = at(center)
     if found is None:
         return None
+    best = max(seen, key=lambda q: sign * q[1])
+    if sign * (found[1] - best[1]) < -1e-12 * max(1.0, abs(best[1])):
+        return None  # a value already evaluated is beyond the vertex: not the fold
     fres, value = found
     fres.notes.append(f"the fold of the branch, located (sigma = {est[0]:.6g} along the "
                       f"chord; parabola vertex {name} = {est[1]:.10g})")

@@ -39,9 +39,12 @@ def budding():
             raise Unresolved
         points.append(res)
 
-    with pytest.raises(Unresolved):
-        arclength(scene, "reduced_volume", 0.85, 0.99, 0.005, guess=pear, bounds=(0.72, 0.95),
-                  max_points=400, progress=keep, comm=COMM)
+    try:  # arclength stops by itself where no step passes the checks, or keep raises
+        br = arclength(scene, "reduced_volume", 0.85, 0.99, 0.005, guess=pear,
+                       bounds=(0.72, 0.95), max_points=400, progress=keep, comm=COMM)
+        assert not br.completed and "no solution within" in " ".join(br.points[-1].notes)
+    except Unresolved:
+        pass
     top = int(np.argmax([p.reduced_volume for p in points]))
     assert abs(points[top].reduced_volume - 0.8904) < 1e-3
     pts = points[top:]

@@ -157,6 +157,24 @@ def _fold_halves(br):
     return [p for p in pts[1:] if p.converged], []
 
 
+def _reach(solver, name, start, v, halvings=6):
+    """The solution at name = v by natural continuation from the Result start: Newton at v,
+    the step toward v halved on failure (at most `halvings` times); None if it fails."""
+    current, h = getattr(start, name), v - getattr(start, name)
+    for _ in range(halvings + 1):
+        target = v if abs(current + h - v) < 1e-12 * max(1.0, abs(v)) else current + h
+        solver.set_parameter(name, target)
+        solver.set_guess(start.guess())
+        res = result_of(solver, *solver.newton())
+        if res.converged:
+            if target == v:
+                return res
+            start, current, h = res, target, v - target
+        else:
+            h /= 2
+    return None
+
+
 def _resample(solver, name, values, branches, i, other, fold):
     """The other half of branch i's fold on the grid: the grid values on its side of the
     fold, nearest first, each solved by Newton from the nearest point of the half (its
@@ -169,12 +187,10 @@ def _resample(solver, name, values, branches, i, other, fold):
     points = []
     for v in grid:  # from the nearest point of the half, arclength's or solved here
         guess = min(other + points, key=lambda p: abs(getattr(p, name) - v))
-        solver.set_parameter(name, v)
-        solver.set_guess(guess.guess())
-        res = result_of(solver, *solver.newton(),
-                        notes=[f"the other half of branch {i}'s fold, at {name} = {v:.6g}"])
-        if not (res.converged and deflation.valid(res, solver.scene)) or res.crosses_axis:
+        res = _reach(solver, name, guess, v)
+        if res is None or not deflation.valid(res, solver.scene) or res.crosses_axis:
             break
+        res.notes.append(f"the other half of branch {i}'s fold, at {name} = {v:.6g}")
         if any(deflation.same_solution(res, q) for b in branches for q in b["points"]
                if abs(getattr(q, name) - v) < 1e-9):
             break  # it joined a branch the diagram has

@@ -195,26 +195,95 @@ class Interrupted(KeyboardInterrupt):
         self.found = found
 
 
-def _discover(scene, starts, max_solutions, per_start, comm, progress, found):
-    """Deflation from each start in turn, deflating all found so far; found fills up."""
-    solver = ShapeSolver(scene, comm)
-    engine = Deflation(solver)
-    for name, g in starts or default_guesses(scene):
+def search(solver, engine, starts, per_start, limit, accept, tag="the start"):
+    """Deflated Newton from each start in turn (label, guess dict or state vector),
+    up to per_start solutions from each, deflating all found so far (spurious ones too);
+    accept(res, X, label) gets each valid new solution and returns whether it counts.
+    Stops after `limit` counted solutions; returns how many were counted."""
+    counted = 0
+    scene = solver.scene
+    for label, g in starts:
         for _ in range(per_start):
-            if len(found) >= max_solutions:
-                return found
+            if counted >= limit:
+                return counted
             solver.set_parameters(scene)
-            solver.set_guess(g)
+            if isinstance(g, dict):
+                solver.set_guess(g)
+            else:
+                solver.set_state(g)
             ok, its, seconds = engine.solve()
             if not ok:
                 break
-            reason = "CONVERGED_DEFLATED_NEWTON"
-            res = api.result_of(solver, True, reason, its, seconds,
-                                [f"found from the start '{name}' with {len(found)} deflated"])
-            engine.add(solver.state())  # deflate spurious solutions too, then skip them
-            if not valid(res, scene):
-                continue
-            found.append(res)
-            if progress:
-                progress(len(found), name, res)
+            X = solver.state()
+            res = api.result_of(solver, True, "CONVERGED_DEFLATED_NEWTON", its, seconds,
+                                [f"found from {tag} '{label}' with {len(engine.known)} deflated"])
+            engine.add(X)  # deflate spurious solutions too, then skip them
+            if valid(res, scene) and accept(res, X, label):
+                counted += 1
+    return counted
+
+
+# The displacement along an eigenmode for the starts of the next round (times R; the mode
+# has max |u| = 1), both signs.
+EIGENMODE_EPS = (0.1, -0.1)
+
+
+def eigenmode_starts(solver, results, eps=EIGENMODE_EPS):
+    """(label, guess) pairs: each result displaced along its lowest m = 0 eigenmode at
+    fixed w where that mode is unstable (a negative eigenvalue): the direction in which
+    the energy falls, where another solution of the same scene may lie."""
+    from . import bifurcation
+    from .stability import MIN_NODES, Stability
+    scene = solver.scene
+    if scene.cells * scene.degree < MIN_NODES or scene.c_kappa == 0:
+        return []
+    st, out = None, []
+    for res in results:
+        if not res.converged:
+            continue
+        solver.set_parameters(scene)
+        solver.set_guess(res.guess())
+        if not solver.newton()[0]:
+            continue
+        if st is None:
+            st = Stability(solver)
+        else:
+            st.update()
+        try:
+            mode = st.lowest_mode(0, "w")
+        except Exception:  # a failed factorisation or eigensolve: no start from it
+            continue
+        if mode["eigenvalue"] < 0:
+            for e in eps:
+                out.append((f"{res.klass} p0={res.p0:.6g} + {e:g} R x its unstable m=0 mode",
+                            bifurcation.perturbed_guess(res, mode["s"], mode["u"],
+                                                        e * scene.radius)))
+    return out
+
+
+# discover repeats its search from the eigenmodes of what it found at most this often
+ROUNDS = 3
+
+
+def _discover(scene, starts, max_solutions, per_start, comm, progress, found, eigenmodes=True):
+    """Deflation from each start in turn, deflating all found so far; then rounds from the
+    unstable m = 0 eigenmodes of the new solutions, until a round finds nothing new; found
+    fills up."""
+    solver = ShapeSolver(scene, comm)
+    engine = Deflation(solver)
+
+    def accept(res, X, label):
+        found.append(res)
+        if progress:
+            progress(len(found), label, res)
+        return True
+
+    new = search(solver, engine, starts or default_guesses(scene), per_start,
+                 max_solutions - len(found), accept)
+    for _ in range(ROUNDS if eigenmodes else 0):
+        if not new or len(found) >= max_solutions:
+            break
+        more = eigenmode_starts(solver, found[-new:])
+        new = search(solver, engine, more, per_start, max_solutions - len(found), accept,
+                     "the eigenmode start")
     return found

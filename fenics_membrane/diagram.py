@@ -10,6 +10,9 @@ next value
    value, and from the guesses again every `search_every` values; each new solution
    starts a new branch.
 
+The search is discover's (deflation.search); at the first value it is repeated, as in
+discover, from the unstable m = 0 eigenmodes of the solutions found (deflation.ROUNDS).
+
 A branch that cannot be continued (at a fold, or where a neck pinches off) is followed
 from its last point by pseudo-arclength continuation (fenics_membrane/continuation.py)
 within the range: past a fold it turns, the fold is located, and the branch's other half
@@ -50,36 +53,37 @@ def diagram(scene, parameter, values, starts=None, comm=MPI.COMM_WORLD, per_star
     branches = []  # {"points": [Result], "state": X, "alive": bool, "ended": str}
 
     def search(value, froms, tag):
-        """Deflated Newton from each start in froms ((name, X) or (name, guess dict))."""
-        for label, start in froms:
-            for _ in range(per_start):
-                if len(branches) >= max_branches:
-                    return
-                solver.set_parameter(name, value)
-                if isinstance(start, dict):
-                    solver.set_guess(start)
-                else:
-                    solver.set_state(start)
-                ok, its, seconds = engine.solve()
-                if not ok:
-                    break
-                X = solver.state()
-                engine.add(X)
-                res = make(True, "CONVERGED_DEFLATED_NEWTON", its, seconds,
-                           notes=[f"found at {name} = {value:.6g} from {tag} '{label}'"])
-                if deflation.valid(res, solver.scene):
-                    branches.append({"points": [res], "state": X, "alive": True, "ended": None,
-                                     "before": None})
-                    if progress:
-                        progress(value, len(branches), res)
+        """deflation.search at name = value from froms; each new solution a new branch."""
+        def accept(res, X, label):
+            res.notes.append(f"found at {name} = {value:.6g}")
+            branches.append({"points": [res], "state": X, "alive": True, "ended": None,
+                             "before": None})
+            if progress:
+                progress(value, len(branches), res)
+            return True
+        solver.set_parameter(name, value)
+        return deflation.search(solver, engine, froms, per_start,
+                                max_branches - len(branches), accept, tag)
 
     bounds = (min(values), max(values))
     folds, halves = [], []
 
     def note_folds(br, i, base):
+        """Record br's folds for branch i (a fold both its halves reached is one fold, with
+        both branches: "branches")."""
         for f in br.folds:
-            folds.append(dict(f, branch=i, index=base + f["index"]))
-    search(values[0], guesses, "the guess")
+            same = [g for g in folds if g["located"] and f["located"]
+                    and abs(g[name] - f[name]) <= 1e-7 * max(1.0, abs(f[name]))]
+            if same:
+                same[0]["branches"].append(i)
+            else:
+                folds.append(dict(f, branch=i, branches=[i], index=base + f["index"]))
+    new = search(values[0], guesses, "the guess")
+    for _ in range(deflation.ROUNDS):  # and from the unstable m = 0 modes of what it found
+        if not new:
+            break
+        more = deflation.eigenmode_starts(solver, [b["points"][0] for b in branches[-new:]])
+        new = search(values[0], more, "the eigenmode start")
     for k, value in enumerate(values[1:], 1):
         engine.known = []
         previous = [(f"branch {i}", b["state"]) for i, b in enumerate(branches) if b["alive"]]

@@ -26,12 +26,12 @@ def test_w0_diagram_finds_the_three_families_and_the_stomatocyte_fold():
     cup = d["branches"][fold["branch"]]
     assert cup["class"] == "stomatocyte" and cup["points"][-1].reduced_volume == \
         pytest.approx(fold["reduced_volume"], abs=1e-9)
-    # the other half, past the fold, on the grid below it: lower p0 at the same Vhat
-    other = [b for b in d["branches"] if b["ended"] and "other half" in b["ended"]]
-    assert len(other) == 1
-    half = {round(p.reduced_volume, 9): p for p in other[0]["points"]}
-    first = {round(p.reduced_volume, 9): p for p in cup["points"]}
-    assert set(half) == {0.6, 0.63, 0.66}
-    assert all(half[v].p0 < first[v].p0 for v in half)
+    # both halves of the fold, on the grid below it: two cups at each Vhat, the lower p0
+    # the half past the fold (found by the search or solved from the fold)
+    for v in (0.6, 0.63, 0.66):
+        cups = sorted(p.p0 for b in d["branches"] for p in b["points"]
+                      if abs(p.reduced_volume - v) < 1e-9 and p.klass == "stomatocyte"
+                      and p.p0 < 3)
+        assert len(cups) == 2 and cups[1] - cups[0] > 0.2, (v, cups)
     # every branch that reaches 0.69 has a distinct solution there
     assert diagram.count(d, 0.69) == sum(1 for b in d["branches"] if b["ended"] is None)

@@ -49,12 +49,21 @@ def diagram(scene, parameter, values, starts=None, comm=MPI.COMM_WORLD, per_star
     solver = api.problem_for(scene, name, values, comm)
     engine = deflation.Deflation(solver)
     make = lambda *a, notes=(): result_of(solver, *a, notes=notes)  # noqa: E731
-    guesses = list(starts or deflation.default_guesses(solver.scene))
+    # the named guesses at a value (spheroids of its reduced volume), or the given starts
+    guesses = (lambda: list(starts)) if starts else \
+        (lambda: deflation.default_guesses(solver.scene))
     branches = []  # {"points": [Result], "state": X, "alive": bool, "ended": str}
 
-    def search(value, froms, tag):
-        """deflation.search at name = value from froms; each new solution a new branch."""
+    def search(value, froms, tag, fresh=False):
+        """deflation.search at name = value from froms; each new solution a new branch.
+        fresh: deflate only what this search finds (as discover does: deflating the
+        continued solutions first changes where Newton from a guess goes, and measured at
+        rest it then missed the stomatocytes), and skip what the diagram already has."""
         def accept(res, X, label):
+            if fresh:  # the search deflates its own engine; the diagram's learns it here
+                if engine.is_known(X):
+                    return False
+                engine.add(X)
             res.notes.append(f"found at {name} = {value:.6g}")
             branches.append({"points": [res], "state": X, "alive": True, "ended": None,
                              "before": None})
@@ -62,8 +71,8 @@ def diagram(scene, parameter, values, starts=None, comm=MPI.COMM_WORLD, per_star
                 progress(value, len(branches), res)
             return True
         solver.set_parameter(name, value)
-        return deflation.search(solver, engine, froms, per_start,
-                                max_branches - len(branches), accept, tag)
+        return deflation.search(solver, deflation.Deflation(solver) if fresh else engine,
+                                froms, per_start, max_branches - len(branches), accept, tag)
 
     bounds = (min(values), max(values))
     folds, halves = [], []
@@ -78,7 +87,8 @@ def diagram(scene, parameter, values, starts=None, comm=MPI.COMM_WORLD, per_star
                 same[0]["branches"].append(i)
             else:
                 folds.append(dict(f, branch=i, branches=[i], index=base + f["index"]))
-    new = search(values[0], guesses, "the guess")
+    solver.set_parameter(name, values[0])
+    new = search(values[0], guesses(), "the guess")
     for _ in range(deflation.ROUNDS):  # and from the unstable m = 0 modes of what it found
         if not new:
             break
@@ -118,7 +128,8 @@ def diagram(scene, parameter, values, starts=None, comm=MPI.COMM_WORLD, per_star
         n_before = len(branches)
         search(value, previous, "the previous solution of")
         if search_every and k % search_every == 0:
-            search(value, guesses, "the guess")
+            solver.set_parameter(name, value)
+            search(value, guesses(), "the guess", fresh=True)
         for i in range(n_before, len(branches)):  # new here: from a fold just before?
             b = branches[i]
             # back toward the start of the range: a branch that appears mid-range comes

@@ -15,6 +15,8 @@ from conftest import ROOT
 from fenics_membrane import Scene, ShapeSolver, branch, guesses, solve
 from fenics_membrane.adapt import adapt, relative_error
 
+pytestmark = pytest.mark.heavy
+
 TOL = 1e-8
 
 

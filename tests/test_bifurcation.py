@@ -12,6 +12,8 @@ from mpi4py import MPI
 from fenics_membrane import Branch, Scene, branch, solve
 from fenics_membrane import bifurcation as bif
 
+pytestmark = pytest.mark.heavy
+
 C = MPI.COMM_SELF
 
 

@@ -16,6 +16,8 @@ from mpi4py import MPI
 from fenics_membrane import Scene, guesses, solve
 from fenics_membrane.api import arclength
 
+pytestmark = pytest.mark.heavy
+
 C0 = 3.0
 COMM = MPI.COMM_SELF
 

@@ -83,6 +83,7 @@ def test_a_parameter_the_scene_fixes_as_an_outcome_is_refused():
 
 # -- branches in each parameter --------------------------------------------------------------
 
+@pytest.mark.heavy
 def test_c_kappa_to_zero_reaches_the_pure_fluid_of_table1():
     """From the elastic oblate shape at w = 1, Vhat = 0.67, c_kappa down to 0: the
     pure-fluid oblate of Table 1 (p0 -1.07, p_ext 0.36), the same to 1e-9 as the
@@ -102,6 +103,7 @@ def test_c_kappa_to_zero_reaches_the_pure_fluid_of_table1():
     assert _close(end.p0, fluid.p0, 1e-9) and _close(end.p_ext, fluid.p_ext, 1e-9)
 
 
+@pytest.mark.heavy
 def test_angular_momentum_branch_is_the_w_branch():
     """J from J0 (w = 0.5) to 3 J0 at Vhat = 0.75: every point has its J, and solved at its
     w with w given it has the same p0, p_ext and J to 1e-9."""
@@ -122,6 +124,7 @@ def test_angular_momentum_branch_is_the_w_branch():
     assert br.points[-1].w > 2 * start.w  # it spun up
 
 
+@pytest.mark.heavy
 def test_p_ext_branch_passes_where_vhat_turns():
     """At a given pressure the stomatocyte branch passes its fold in Vhat (0.66085, where
     a branch in Vhat turns back) without a turn: Vhat rises and falls along it, and every
@@ -151,6 +154,7 @@ def test_p_ext_branch_passes_where_vhat_turns():
         assert _close(p.p0, q.p0, 1e-9) and _close(p.p_ext, q.p_ext, 1e-9)
 
 
+@pytest.mark.heavy
 def test_area_and_rho_branches_keep_the_scaling_laws():
     """A branch in the area (Vhat, w fixed) runs in the first scene's units; each point is
     what a solver built for that area finds (its own units). In rho at fixed w, each point
@@ -165,6 +169,7 @@ def test_area_and_rho_branches_keep_the_scaling_laws():
             assert _close(p.p0, q.p0, 1e-9) and _close(p.p_ext, q.p_ext, 1e-9), name
 
 
+@pytest.mark.heavy
 def test_arclength_in_c0_matches_natural_continuation():
     """The corrector of the extended system and Newton at a fixed parameter give the same
     shapes: an arclength branch in c0, each point solved again at its c0."""

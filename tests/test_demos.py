@@ -4,8 +4,10 @@ import subprocess
 import sys
 
 import numpy as np
-
+import pytest
 from conftest import ROOT, TABLES, matches_printed
+
+pytestmark = pytest.mark.heavy
 
 
 def test_demo_table1(tmp_path):

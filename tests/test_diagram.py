@@ -5,6 +5,8 @@ from mpi4py import MPI
 
 from fenics_membrane import Scene, diagram
 
+pytestmark = pytest.mark.heavy
+
 # the stomatocyte's fold, located by tests/test_arclength.py on P4/48
 FOLD = 0.66085032
 

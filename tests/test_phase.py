@@ -2,6 +2,8 @@
 
 from types import SimpleNamespace
 
+import pytest
+
 from fenics_membrane.phase import point_state
 
 
@@ -44,3 +46,20 @@ def test_no_stable_state_names_the_lowest_unstable_mode():
     q = point_state([c, e], "angular_momentum", 9.0, 0.6)
     assert q["class"] == "oblate" and q["stable_fixed_J"] and "unstable_mode" not in q
     assert point_state([], "w", 1.0, 0.6)["converged"] is False
+
+
+@pytest.mark.heavy
+def test_w0_line_prolate_oblate_stomatocyte():
+    """At rest the ground state is prolate above the oblate/prolate energy crossing (0.6511),
+    oblate down to the oblate/stomatocyte crossing (0.5912) and a stomatocyte below
+    (Seifert, Berndl and Lipowsky 1991 print 0.652 and 0.592): found without a start file,
+    each stable (P4/48: on 32 cells the stomatocyte past its fold is not resolved below
+    0.581)."""
+    from mpi4py import MPI
+
+    from fenics_membrane import Scene
+    from fenics_membrane.phase import phase
+    ph = phase(Scene(cells=48, degree=4), [0.7, 0.62, 0.57], w_values=[0.0],
+               comm=MPI.COMM_SELF, modes=2, search_every=1)
+    got = {p["reduced_volume"]: (p["class"], p["stable_fixed_w"]) for p in ph["points"]}
+    assert got == {0.7: ("prolate", True), 0.62: ("oblate", True), 0.57: ("stomatocyte", True)}

@@ -31,6 +31,8 @@ def initial_guess(scene, guess="oblate", amplitude=0.1):
             # the multipliers scale with c_kappa (exactly at w = 0)
             g["p0"] *= scene.c_kappa / guess.c_kappa
             g["p_ext"] *= scene.c_kappa / guess.c_kappa
+            if "mu" in g:
+                g["mu"] *= scene.c_kappa / guess.c_kappa
         return g
     if isinstance(guess, dict):
         return guess
@@ -103,15 +105,17 @@ def _solve(scene, guess, amplitude, comm, solver):
     if scene.reduced_volume == 1 and scene.p_ext is None:
         return _sphere(solver, scene)
     its = seconds = 0
-    if scene.p_ext is not None and isinstance(guess, str):
+    if (scene.p_ext is not None or scene.model != "SC") and isinstance(guess, str):
         # A given pressure has several shapes, and Newton from a bare spheroid finds
         # any of them: first solve at the guess's reduced volume, then release the
-        # volume and fix the pressure.
-        solver.set_parameters(scene.with_(p_ext=None))
+        # volume and fix the pressure. Likewise a given area difference (BC, ADE): first
+        # the SC model (mu = 0) at the guess's own area difference.
+        solver.set_parameters(scene.with_(p_ext=None, reduced_area_difference=None, alpha=None))
         solver.set_guess(initial_guess(scene, guess, amplitude))
         converged, reason, its, seconds = solver.solve()
         if not converged:
-            return result_of(solver, converged, f"{reason} (at the guess's reduced volume)",
+            return result_of(solver, converged, f"{reason} (at the guess's reduced volume"
+                             f"{' and area difference' if scene.model != 'SC' else ''})",
                              its, seconds)
     else:
         solver.set_parameters(scene)
@@ -140,7 +144,17 @@ def _sphere(solver, scene):
     p0 += c * (c0**2 / 2 - 2 * c0 / R)
     spont = c * c0 * (2 / R**2 - c0 / R)
     rotating = scene.w != 0 if scene.angular_momentum is None else scene.angular_momentum != 0
-    solver.set_guess(dict(g, p0=p0, p_ext=-2 * p0 / R - spont, w=0.0))
+    # BC: mu is not unique either (its force 2 mu / R^2 is uniform); reported 0. ADE:
+    # mu = k (M0 - M), M = 8 pi R (see solver.ShapeSolver.ade_stiffness)
+    mu = 0.0
+    if scene.model == "ADE":
+        mu = scene.alpha * math.pi * c / (4 * scene.area) * 8 * math.pi * R * \
+            (scene.reduced_area_difference - 1)
+    solver.set_guess(dict(g, p0=p0, p_ext=-2 * p0 / R - spont - 2 * mu / R**2, w=0.0, mu=mu))
+    if scene.model == "BC" and scene.reduced_area_difference != 1:
+        note = (f"Vhat = 1 allows only the sphere, whose reduced area difference is 1, not "
+                f"{scene.reduced_area_difference:g}: no solution in the BC model")
+        return result_of(solver, False, "NO_EQUILIBRIUM_AT_VHAT_1", 0, 0.0, [note])
     if rotating:
         note = ("Vhat = 1 allows only the sphere, and a rotating sphere is not an "
                 "equilibrium: no solution (take Vhat < 1)")

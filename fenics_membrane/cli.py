@@ -44,13 +44,15 @@ UNUSED = {
                  "guess_harmonics": "discover runs from its own starts",
                  "start": "discover runs from its own starts",
                  "check": "discover has no error check"},
-    "diagram": {"guess": "diagram runs from its own starts",
+    "diagram": {"reduced_area_difference": "diagram works in the SC model", "alpha": "diagram works in the SC model",
+                "guess": "diagram runs from its own starts",
                 "guess_amplitude": "diagram runs from its own starts",
                 "guess_harmonics": "diagram runs from its own starts",
                 "start": "diagram runs from its own starts",
                 "p_ext": "diagram works at a given volume",
                 "angular_momentum": "diagram works at a given w"},
-    "phase": {"reduced_volume": "phase takes --reduced-volumes",
+    "phase": {"reduced_area_difference": "phase works in the SC model", "alpha": "phase works in the SC model",
+                "reduced_volume": "phase takes --reduced-volumes",
               "p_ext": "phase works at given volumes",
               "angular_momentum": "phase takes --angular-momenta",
               "w": "phase takes --w-values",
@@ -58,7 +60,8 @@ UNUSED = {
               "guess_amplitude": "phase runs from its own starts",
               "guess_harmonics": "phase runs from its own starts",
               "start": "phase runs from its own starts"},
-    "sweep": {"reduced_volume": "sweep takes --reduced-volumes",
+    "sweep": {"reduced_area_difference": "sweep works in the SC model", "alpha": "sweep works in the SC model",
+                "reduced_volume": "sweep takes --reduced-volumes",
               "p_ext": "sweep works at given volumes",
               "angular_momentum": "sweep works at given w",
               "w": "sweep takes --w-values",
@@ -118,6 +121,13 @@ def _physics(p, with_volume, unused=()):
     p.add_argument("--c0", type=float, default=0.0,
                    help="spontaneous curvature: energy c_kappa/2 int (kappa - c0)^2 dA, kappa "
                         "= 2/R on a sphere (default 0)")
+    p.add_argument("--area-difference", dest="reduced_area_difference", type=float,
+                   metavar="DA", help="reduced area difference Delta a0 = M0 / (8 pi R), M = "
+                   "int kappa dA (1 on the sphere): fixed in the bilayer-coupling model (BC), "
+                   "or the reference value of ADE with --alpha (default: SC model)")
+    p.add_argument("--alpha", type=float, metavar="A",
+                   help="ADE stiffness: energy + alpha pi c_kappa / (8 A) (M - M0)^2 (needs "
+                        "--area-difference)")
     p.add_argument("--area", type=float, default=FOUR_PI, help="area A (default 4 pi)")
     p.add_argument("--guess", choices=["oblate", "prolate", "sphere-s2"], default=None,
                    metavar="{oblate,prolate,sphere-s2}",
@@ -589,7 +599,8 @@ def _run(args, comm):
         raise InputError("branch --parameter w at --reduced-volume 1: a rotating sphere is "
                          "no equilibrium (take Vhat < 1)")
     physics = {k: getattr(args, k) for k in ("rho", "c_kappa", "c0", "area", "p_ext",
-                                             "angular_momentum")}
+                                             "angular_momentum", "reduced_area_difference",
+                                             "alpha")}
     if args.command in ("branch", "diagram"):
         if args.parameter == "w" and args.angular_momentum is not None:
             raise InputError("branch --parameter w cannot take --angular-momentum (w is then an unknown)")
@@ -630,6 +641,9 @@ def _run(args, comm):
                              f"got {args.modes}")
     elif getattr(args, "stability", False):
         args.modes = 4
+    if getattr(args, "stability", False) and scene.model != "SC":
+        raise InputError(f"--stability is not built for the {scene.model} model (only SC: "
+                         f"without --area-difference)")
     if getattr(args, "stability", False) and args.c_kappa == 0:
         raise InputError("--stability needs --c-kappa > 0: without bending the discrete second "
                          "variation has spurious modes (its index depends on the mesh)")

@@ -78,6 +78,16 @@ class Result(_JSONFile):
     inertia: dict = None
     stability: dict = None
     c0: float = 0.0  # the spontaneous curvature (bending_energy is c_kappa/2 int (kappa - c0)^2 dA)
+    # the vesicle model (scene.Scene.model): "SC", "BC" or "ADE"; energy is the model's
+    # (ADE: bending_energy plus the penalty); reduced_area_difference is the solution's
+    # M / (8 pi R), M = int kappa dA; BC and ADE: the prescribed (reference) value, the
+    # multiplier mu of M (dE/dM0, scene units) and in ADE alpha
+    model: str = "SC"
+    energy: float = None
+    reduced_area_difference: float = None
+    reference_area_difference: "float | None" = None  # null stays None
+    area_difference_multiplier: "float | None" = None  # null stays None
+    alpha: "float | None" = None  # null stays None
     # the shape's class (fenics_membrane/classify.py), serialised as "class"
     klass: str = None
     # keys of a loaded file that this version does not know, written back as they were
@@ -100,7 +110,10 @@ class Result(_JSONFile):
 
     def guess(self):
         """This solution as an initial guess for another mesh, degree or parameter."""
-        return guesses.from_profile(self.profile, self.length, self.p0, self.p_ext, self.w)
+        g = guesses.from_profile(self.profile, self.length, self.p0, self.p_ext, self.w)
+        if self.area_difference_multiplier is not None:
+            g["mu"] = self.area_difference_multiplier
+        return g
 
     @classmethod
     def from_dict(cls, d):
@@ -190,6 +203,8 @@ def result_of(solver, converged: bool, reason: str, its: int, seconds: float,
     reals = solver.reals
     inertia = solver.moment_of_inertia()
     energy = solver.bending_energy()
+    M = solver.area_difference()
+    total = solver.energy(M)
     fixed = ["area", "reduced_volume" if s.p_ext is None else "p_ext",
              "w" if s.angular_momentum is None else "angular_momentum"]
     shape = diagnostics.shape_report(prof, s.radius)
@@ -224,7 +239,12 @@ def result_of(solver, converged: bool, reason: str, its: int, seconds: float,
         reduced_volume=vhat, area=area, volume=volume, w=reals["w"], rho=s.rho, c_kappa=s.c_kappa,
         bending_energy=energy, moment_of_inertia=inertia, c0=s.c0,
         angular_momentum=reals["w"] * inertia, fixed=fixed,
-        effective_energy=energy - reals["w"] ** 2 / 2 * inertia,
+        effective_energy=total - reals["w"] ** 2 / 2 * inertia,
+        model=s.model, energy=total,
+        reduced_area_difference=M / (8 * math.pi * math.sqrt(area / (4 * math.pi)))
+        if area > 0 else math.nan,
+        reference_area_difference=s.reduced_area_difference, alpha=s.alpha,
+        area_difference_multiplier=reals.get("mu") if s.model != "SC" else None,
         closure_residual=closure,
         cells=s.cells, degree=s.degree, ranks=solver.comm.size, solve_seconds=seconds,
         terms=list(solver.terms), inertia=moments,
@@ -243,9 +263,11 @@ def rescaled(res, area):
     for key in ("s", "r", "z"):
         prof[key] = [k * v for v in prof.get(key, [])]
     prof["kappa"] = [v / k for v in prof.get("kappa", [])]
+    mu = res.area_difference_multiplier
     out = Result.from_dict(dict(res.as_dict(), profile=prof, area=area, length=k * res.length,
                                 p0=res.p0 / k**2, p_ext=res.p_ext / k**3, w=res.w / k**2,
-                                c0=res.c0 / k))
+                                c0=res.c0 / k, area_difference_multiplier=None if mu is None
+                                else mu / k))
     out.notes = list(res.notes) + [f"rescaled from area {res.area:.6g} to {area:.6g}"]
     return out
 
@@ -270,7 +292,8 @@ def save_json(obj: "Result | Branch", path: str, comm: MPI.Comm = MPI.COMM_WORLD
 
 CSV_COLUMNS = ("reduced_volume", "w", "p0", "p_ext", "length", "area", "volume",
                "bending_energy", "effective_energy", "moment_of_inertia", "angular_momentum",
-               "rho", "c_kappa", "c0",
+               "rho", "c_kappa", "c0", "model", "energy", "reduced_area_difference",
+               "reference_area_difference", "alpha", "area_difference_multiplier",
                "converged", "reason", "newton_iterations", "closure_residual",
                "self_intersecting", "crosses_axis", "cells", "degree", "ranks", "solve_seconds")
 

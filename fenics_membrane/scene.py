@@ -14,7 +14,8 @@ MAX_CELLS, MAX_DEGREE, MAX_UNKNOWNS = 1_000_000, 8, 2_000_000
 
 # The scalars of a scene that continuation can vary by name (fenics_membrane/solver.py:
 # ShapeSolver.derivative, fenics_membrane/continuation.py).
-PARAMETERS = ("reduced_volume", "w", "rho", "c_kappa", "area", "p_ext", "angular_momentum", "c0")
+PARAMETERS = ("reduced_volume", "w", "rho", "c_kappa", "area", "p_ext", "angular_momentum", "c0",
+              "reduced_area_difference", "alpha")
 
 
 class InputError(ValueError):
@@ -42,6 +43,13 @@ class Scene:
     c0: the spontaneous curvature (the energy is c_kappa/2 int (kappa - c0)^2 dA, kappa
     the sum of the principal curvatures, 2/R on a sphere); a length^-1 (c0 R at the unit
     scale). 0 is the plain Helfrich energy.
+
+    The vesicle model (README, "Vesicle models"; `model`): spontaneous curvature (SC) when
+    reduced_area_difference is None; bilayer coupling (BC) when it is set and alpha is
+    None: the reduced area difference Delta a = M / (8 pi R), M = int kappa dA (1 on the
+    sphere), is fixed at reduced_area_difference (one more constraint, with its multiplier);
+    area-difference elasticity (ADE) when both are set: the energy gains the penalty
+    alpha pi c_kappa / (8 A) (M - M0)^2, M0 = 8 pi R reduced_area_difference.
     """
 
     reduced_volume: float = 0.75
@@ -55,6 +63,8 @@ class Scene:
     angular_momentum: float = None
     grading: float = 0.0
     c0: float = 0.0
+    reduced_area_difference: float = None
+    alpha: float = None
 
     def __post_init__(self):
         def finite(name):
@@ -64,9 +74,16 @@ class Scene:
 
         for name in ("reduced_volume", "w", "rho", "c_kappa", "area", "c0"):
             finite(name)
-        for name in ("p_ext", "angular_momentum"):
+        for name in ("p_ext", "angular_momentum", "reduced_area_difference", "alpha"):
             if getattr(self, name) is not None:
                 finite(name)
+        if self.alpha is not None and self.reduced_area_difference is None:
+            raise InputError("alpha (the ADE stiffness) needs a reduced area difference "
+                             "(--area-difference) as its reference value")
+        if self.alpha is not None and self.alpha < 0:
+            raise InputError(f"alpha must be non-negative, got {self.alpha!r}")
+        if self.reduced_area_difference is not None and self.c_kappa == 0:
+            raise InputError("the area-difference models (BC, ADE) need c-kappa > 0")
         if not 0 < self.reduced_volume <= 1:
             raise InputError(f"reduced-volume must lie in (0, 1], got {self.reduced_volume!r}")
         if self.area <= 0:
@@ -102,6 +119,9 @@ class Scene:
                 raise InputError(f"{name} is too large for the problem at the unit scale "
                                  f"(at most {MAGNITUDE:g} there, divided by c-kappa), got "
                                  f"{getattr(self, name.replace('-', '_'))!r}")
+        for flag, v in (("area-difference", self.reduced_area_difference), ("alpha", self.alpha)):
+            if v is not None and not abs(v) <= MAGNITUDE:
+                raise InputError(f"{flag} must be at most {MAGNITUDE:g} in size, got {v!r}")
         if not unit["rho"] * unit["w"] ** 2 <= MAGNITUDE:
             raise InputError(f"w {self.w!r} with rho {self.rho!r}: rho w^2 R^4 exceeds "
                              f"{MAGNITUDE:g}")
@@ -110,6 +130,13 @@ class Scene:
     def radius(self):
         """R = sqrt(A / (4 pi)), the radius of the sphere of the same area."""
         return math.sqrt(self.area / FOUR_PI)
+
+    @property
+    def model(self):
+        """The vesicle model: "SC", "BC" or "ADE" (see the class)."""
+        if self.reduced_area_difference is None:
+            return "SC"
+        return "BC" if self.alpha is None else "ADE"
 
     @property
     def volume(self):

@@ -11,6 +11,10 @@ field entries. A bordered vector is [u owned; theta on the last rank]. The Jacob
 
 The last two border rows have variants: p_ext - p0_ext in place of the volume (a given
 pressure), and w I - J in place of w - w0 (a given angular momentum, w unknown).
+The area-difference models (scene.model BC and ADE) have a fifth real, mu (slot I_MU),
+the multiplier of M = int kappa dA, and a fifth row (G_AREA_DIFFERENCE): M - M0 (BC) or
+(mu + k (M - M0)) / (1 + k) with k = alpha pi c_kappa / (4 A) (ADE: mu = dE/dM0 of the
+penalty (k/2) (M - M0)^2); the SC model has neither (self.nr = 4 reals, 5 with mu).
 
 It is solved by Keller's bordering on the LU of the field block dF/du alone
 (fenics_membrane/bordering.py; -membrane_bordering full instead factors it as one AIJ
@@ -55,18 +59,22 @@ PSI, KAPPA, R = 0, 1, 2
 # of the border rows (the constraints g, in the same order)
 REALS = ("L", "p0", "p_ext", "w")
 ROWS = ("turning", "area", "volume", "rotation")
-NR = len(REALS)
+NR = len(REALS)  # the base model's reals; a solver has self.nr (NR + 1 with mu)
 I_L, I_P0, I_PEXT, I_W = range(NR)
 G_TURNING, G_AREA, G_VOLUME, G_ROTATION = range(NR)
+I_MU = G_AREA_DIFFERENCE = NR  # BC and ADE: the multiplier mu and its row
 # The factor that takes each of the scene's parameters (scene.PARAMETERS, those that
 # continuation can vary by name) from the scene's units to the solver's (R: the radius
 # of the first scene, K: its c_kappa, or 1 for the pure fluid); see the module's docstring.
 TO_UNIT = {"reduced_volume": lambda R, K: 1.0, "w": lambda R, K: R**2,
            "rho": lambda R, K: 1 / K, "c_kappa": lambda R, K: 1 / K,
            "area": lambda R, K: 1 / R**2, "p_ext": lambda R, K: R**3 / K,
-           "angular_momentum": lambda R, K: 1 / (R**2 * K), "c0": lambda R, K: R}
+           "angular_momentum": lambda R, K: 1 / (R**2 * K), "c0": lambda R, K: R,
+           "reduced_area_difference": lambda R, K: 1.0, "alpha": lambda R, K: 1.0}
+# mu (an energy per length, like c_kappa / R) to the solver's units; M (a length) is M / R
+MU_TO_UNIT = lambda R, K: R / K  # noqa: E731
 ALL_TERMS = ("psi_relation", "r_relation", "tension", "pressure", "bending", "spontaneous",
-             "centrifugal")
+             "area_difference", "centrifugal")
 
 # Defaults, set on each solver's objects before setFromOptions: anything in the PETSc
 # options database (command line, PETSc.Options() in Python) wins.
@@ -118,7 +126,12 @@ def not_continuable(scene, name):
            "angular_momentum": scene.angular_momentum is None and "angular_momentum is a "
                                "parameter only at a given J (a scene with angular_momentum)",
            "w": scene.angular_momentum is not None and "at a given angular momentum w is an "
-                                                       "outcome, not a parameter"}.get(name)
+                                                       "outcome, not a parameter",
+           "reduced_area_difference": scene.reduced_area_difference is None and
+           "reduced_area_difference is a parameter only in the BC and ADE models (a scene "
+           "with reduced_area_difference)",
+           "alpha": scene.alpha is None and "alpha is a parameter only in the ADE model (a "
+                                            "scene with alpha and reduced_area_difference)"}.get(name)
     return why or None
 
 
@@ -175,7 +188,12 @@ class ShapeSolver:
         # The reals (slots REALS), each wrapped once in a ufl.variable so that ufl.diff
         # finds it; so are the parameters that enter the forms (rho, c_kappa, c0), for
         # the residual's derivative with respect to them (derivative).
-        self._real_consts = [c(1.0), c(0.0), c(0.0), c(self.unit.w)]
+        # terms: the scene's own, or more (a branch in w that starts at w = 0 needs the
+        # centrifugal term from its first step on).
+        self.terms = self.terms_of(scene) if terms is None else tuple(terms)
+        # the multiplier mu of the area difference (BC, ADE) is a fifth real
+        self.nr = NR + ("area_difference" in self.terms)
+        self._real_consts = [c(1.0), c(0.0), c(0.0), c(self.unit.w)] + [c(0.0)] * (self.nr - NR)
         self._real_vars = [ufl.variable(k) for k in self._real_consts]
         self.rho, self.c_kappa = c(self.unit.rho), c(self.unit.c_kappa)
         self.c0 = c(self.unit.c0)  # the spontaneous curvature (unit scale: c0 R)
@@ -183,9 +201,6 @@ class ShapeSolver:
                             "c0": ufl.variable(self.c0)}
         self._param_forms = {}  # dF/d(rho, c_kappa, c0), compiled on first use
         self._mass = None  # the mass matrix of inner(), assembled on first use
-        # terms: the scene's own, or more (a branch in w that starts at w = 0 needs the
-        # centrifugal term from its first step on).
-        self.terms = self.terms_of(scene) if terms is None else tuple(terms)
         missing = set(self.terms_of(scene)) - set(self.terms)
         if missing or set(self.terms) - set(ALL_TERMS):
             raise ValueError(f"terms {self.terms} do not fit the scene (missing {missing})")
@@ -211,13 +226,14 @@ class ShapeSolver:
         """The names of the residual terms this scene needs, in ALL_TERMS order."""
         rotating = scene.w != 0 if scene.angular_momentum is None else scene.angular_momentum != 0
         need = {"bending": scene.c_kappa != 0, "centrifugal": rotating,
-                "spontaneous": scene.c_kappa != 0 and scene.c0 != 0}
+                "spontaneous": scene.c_kappa != 0 and scene.c0 != 0,
+                "area_difference": scene.reduced_area_difference is not None}
         return tuple(t for t in ALL_TERMS if need.get(t, True))
 
     def _build_forms(self, jit):
         psi, kappa, r = ufl.split(self.u)
         chi, xi, eta = ufl.TestFunctions(self.W)
-        L, p0, p_ext, w = self._real_vars
+        L, p0, p_ext, w = self._real_vars[:NR]
         rho, c_kappa, c0 = (self._param_vars[k] for k in ("rho", "c_kappa", "c0"))
         # One quadrature degree for every form, so that the Jacobian is the exact
         # derivative of the discrete residual (UFL's estimates differ between a form and
@@ -233,11 +249,14 @@ class ShapeSolver:
             "bending": lambda: forms.bending(psi, kappa, r, xi, L, c_kappa, dx),
             "spontaneous": lambda: forms.spontaneous_curvature(psi, kappa, r, xi, L, c_kappa,
                                                                c0, dx),
+            "area_difference": lambda: forms.area_difference(psi, xi, self._real_vars[-1], L, dx),
             "centrifugal": lambda: forms.centrifugal(psi, r, xi, rho, w, L, dx),
         }
         F = self._F = sum(term[name]() for name in self.terms)
         g = [forms.turning(psi, L, dx), forms.area(r, L, dx), forms.volume(psi, r, L, dx),
              forms.moment_of_inertia(r, self.rho, L, dx)]
+        if self.nr > NR:  # M = int kappa dA, the row of mu
+            g.append(forms.integrated_mean_curvature(kappa, r, L, dx))
 
         def compiled(a):
             a = expand_derivatives(a)
@@ -255,6 +274,9 @@ class ShapeSolver:
         c0 = self.c0 if "spontaneous" in self.terms else 0  # no c0 in the forms at c0 = 0
         self.energy_form = compiled(forms.bending_energy(psi, kappa, r, L, self.c_kappa, dx, c0))
         self.inertia_form = self.g_forms[G_ROTATION]
+        # M = int kappa dA, reported in every model (the reduced area difference)
+        self.M_form = self.g_forms[G_AREA_DIFFERENCE] if self.nr > NR else \
+            compiled(forms.integrated_mean_curvature(kappa, r, L, dx))
 
     # -- layout -----------------------------------------------------------------------
 
@@ -266,9 +288,10 @@ class ShapeSolver:
         self.n_fields = imap.size_global * bs
         self.first = imap.local_range[0] * bs
         self.is_last = comm.rank == comm.size - 1
-        self.n_local = self.n_owned + (NR if self.is_last else 0)
-        self.n_global = self.n_fields + NR
-        self.real_rows = np.arange(self.n_fields, self.n_fields + NR, dtype=PETSc.IntType)
+        nr = self.nr
+        self.n_local = self.n_owned + (nr if self.is_last else 0)
+        self.n_global = self.n_fields + nr
+        self.real_rows = np.arange(self.n_fields, self.n_fields + nr, dtype=PETSc.IntType)
         self.owned_cols = np.arange(self.first, self.first + self.n_owned, dtype=PETSc.IntType)
 
         # Strong conditions psi(0) = 0, r(0) = 0 and r(1) = 0 are identity rows; psi(1) = pi
@@ -299,7 +322,7 @@ class ShapeSolver:
         # rows in place (its pattern kept, so the LU's analysis is done once).
         self.A00 = fem.petsc.create_matrix(self.J_form)
         self.A00.setOption(PETSc.Mat.Option.KEEP_NONZERO_PATTERN, True)
-        self._border = bordering.Border(comm, self.n_owned, NR, self.is_last)
+        self._border = bordering.Border(comm, self.n_owned, self.nr, self.is_last)
         self.X = PETSc.Vec().createMPI((self.n_local, self.n_global), comm=comm)
         self.Fvec = self.X.duplicate()
         self._b = fem.petsc.create_vector(self.F_form)
@@ -325,7 +348,7 @@ class ShapeSolver:
         self.u.x.array[:] = rng.uniform(0.5, 1.5, len(self.u.x.array))
         for k in self._real_consts:
             k.value = rng.uniform(0.5, 1.5)
-        cols = np.zeros((self.n_owned, NR), bool)
+        cols = np.zeros((self.n_owned, self.nr), bool)
         for j, f in enumerate(self.F_cols):
             if f is not None:
                 cols[:, j] = self._assemble_owned(f) != 0
@@ -361,7 +384,7 @@ class ShapeSolver:
         self._cols = cols
         # setValuesCSR fills the rank's rows from its first; on the last rank the real
         # rows follow, empty here (they are set by setValues from every rank).
-        self._csr_ptr = np.concatenate([ptr, np.full(NR if self.is_last else 0, ptr[-1])]
+        self._csr_ptr = np.concatenate([ptr, np.full(self.nr if self.is_last else 0, ptr[-1])]
                                        ).astype(PETSc.IntType)
         self._vals = np.zeros(len(cols), dtype=PETSc.ScalarType)
 
@@ -371,8 +394,8 @@ class ShapeSolver:
         d_nnz = np.where(counts > 0, d_nnz, 0).astype(PETSc.IntType)[: self.n_owned]
         o_nnz = (counts - d_nnz).astype(PETSc.IntType)
         if self.is_last:
-            d_nnz = np.concatenate([d_nnz, np.full(NR, self.n_local, PETSc.IntType)])
-            o_nnz = np.concatenate([o_nnz, np.full(NR, self.n_global - self.n_local,
+            d_nnz = np.concatenate([d_nnz, np.full(self.nr, self.n_local, PETSc.IntType)])
+            o_nnz = np.concatenate([o_nnz, np.full(self.nr, self.n_global - self.n_local,
                                                    PETSc.IntType)])
         J = PETSc.Mat().createAIJ(((self.n_local, self.n_global), (self.n_local, self.n_global)),
                                   nnz=(d_nnz, o_nnz), comm=comm)
@@ -400,10 +423,13 @@ class ShapeSolver:
 
     @property
     def reals(self):
-        """L, p0, p_ext, w in the scene's units."""
-        L, p0, p_ext, w = (float(k.value) for k in self._real_consts)
-        return {"L": L * self.R, "p0": p0 * self.K / self.R**2,
-                "p_ext": p_ext * self.K / self.R**3, "w": w / self.R**2}
+        """L, p0, p_ext, w (and mu in BC and ADE) in the scene's units."""
+        L, p0, p_ext, w = (float(k.value) for k in self._real_consts[:NR])
+        out = {"L": L * self.R, "p0": p0 * self.K / self.R**2,
+               "p_ext": p_ext * self.K / self.R**3, "w": w / self.R**2}
+        if self.nr > NR:
+            out["mu"] = float(self._real_consts[I_MU].value) / MU_TO_UNIT(self.R, self.K)
+        return out
 
     def set_parameters(self, scene: Scene):
         """Change parameter values; the structure (terms, mesh, degree) must match."""
@@ -448,6 +474,8 @@ class ShapeSolver:
         self._real_consts[I_L].value = guess["L"] / self.R
         free_w = self.scene.angular_momentum is not None and "w" in guess
         self._real_consts[I_W].value = (guess["w"] if free_w else self.scene.w) * self.R**2
+        if self.nr > NR:  # mu: the guess's, else 0
+            self._real_consts[I_MU].value = guess.get("mu", 0.0) * MU_TO_UNIT(self.R, self.K)
         if "p0" in guess and "p_ext" in guess:
             self._real_consts[I_P0].value = guess["p0"] * self.R**2 / self.K
             self._real_consts[I_PEXT].value = guess["p_ext"] * self.R**3 / self.K
@@ -513,17 +541,29 @@ class ShapeSolver:
         # the volume's and the inertia's functional, row and corner only where the
         # variant uses them (they are replaced below otherwise): fewer passes
         need = [True, True, u.p_ext is None, u.angular_momentum is not None]
+        need += [u.model != "SC"] * (self.nr - NR)  # M (BC, ADE)
         gf = [f if n else None for f, n in zip(self.g_forms, need)]
         flat = [f if n else None for row, n in zip(self.g_corner, need) for f in row] if rows else []
         both = self._scalars(gf + flat)
         funcs = both[: len(self.g_forms)]
         theta = [float(k.value) for k in self._real_consts]
-        g = funcs - [math.pi, u.area, u.volume, 0.0]
+        g = funcs - [math.pi, u.area, u.volume, 0.0, self.reference_area_difference()][:self.nr]
         if rows:
             drow = np.array([self._assemble_owned(f) if n and f is not None
                              else np.zeros(self.n_owned) for f, n in zip(self.g_rows, need)])
-            corner = both[len(self.g_forms):].reshape(NR, NR)
-        unit_row = lambda i: np.eye(NR)[i]  # noqa: E731
+            corner = both[len(self.g_forms):].reshape(self.nr, self.nr)
+        unit_row = lambda i: np.eye(self.nr)[i]  # noqa: E731
+        if self.nr > NR and u.model == "SC":  # the slot of mu unused: mu = 0
+            g[G_AREA_DIFFERENCE] = theta[I_MU]
+            if rows:
+                drow[G_AREA_DIFFERENCE], corner[G_AREA_DIFFERENCE] = 0.0, unit_row(I_MU)
+        elif self.nr > NR and u.model == "ADE":  # (mu + k (M - M0)) / (1 + k) = 0
+            # (divided by 1 + k: mu = 0 at alpha = 0, the BC row M - M0 as alpha -> infinity)
+            k = self.ade_stiffness()
+            g[G_AREA_DIFFERENCE] = (theta[I_MU] + k * g[G_AREA_DIFFERENCE]) / (1 + k)
+            if rows:
+                drow[G_AREA_DIFFERENCE] *= k / (1 + k)
+                corner[G_AREA_DIFFERENCE] = (k * corner[G_AREA_DIFFERENCE] + unit_row(I_MU)) / (1 + k)
         if u.p_ext is not None:  # a given pressure in place of the volume
             g[G_VOLUME] = theta[I_PEXT] - u.p_ext
             if rows:
@@ -540,6 +580,18 @@ class ShapeSolver:
                 corner[G_ROTATION] = w * corner[G_ROTATION] + inertia * unit_row(I_W)
         return (g, drow, corner) if rows else g
 
+    def reference_area_difference(self):
+        """M0 = 8 pi R reduced_area_difference in the solver's units (0 in the SC model)."""
+        u = self.unit
+        return 0.0 if u.reduced_area_difference is None else \
+            8 * math.pi * u.radius * u.reduced_area_difference
+
+    def ade_stiffness(self):
+        """k = alpha pi c_kappa / (4 A) in the solver's units (the ADE penalty is
+        (k/2) (M - M0)^2); 0 outside the ADE model."""
+        u = self.unit
+        return 0.0 if u.alpha is None else u.alpha * math.pi * u.c_kappa / (4 * u.area)
+
     def _bcast_reals(self, V):
         x = V.getArray(readonly=True)
         return np.array(self.comm.bcast(x[self.n_owned:].copy() if self.is_last else None,
@@ -547,7 +599,8 @@ class ShapeSolver:
 
     def constraint_values(self):
         """The border rows' values g (ROWS): turning - pi, area - A, volume - V (or p_ext -
-        given), w - given (or w I - J), in the solver's units."""
+        given), w - given (or w I - J), and in BC M - M0, in ADE (mu + k (M - M0)) / (1 + k), in the
+        solver's units."""
         return self._constraints()
 
     # -- the problem interface (fenics_membrane/problem.py) -----------------------------
@@ -588,7 +641,7 @@ class ShapeSolver:
         """dF/d(name) at the current state, a bordered vector, per unit of the scene's
         parameter: the forms' derivative for rho, c_kappa and c0 (ufl.diff, compiled on
         first use), the border rows' for the prescribed values (reduced volume, area,
-        w, p_ext, J)."""
+        w, p_ext, J, the reduced area difference and alpha)."""
         D = out if out is not None else self.X.duplicate()
         D.set(0.0)
         d = D.getArray()
@@ -600,7 +653,7 @@ class ShapeSolver:
             if form is not None:
                 d[: self.n_owned] = self._assemble_owned(form)
                 d[self.bc_local] = 0.0
-        g = np.zeros(NR)
+        g = np.zeros(self.nr)
         volume_fixed = u.p_ext is None
         if name == "reduced_volume" and volume_fixed:  # V = Vhat (4 pi / 3) (A / 4 pi)^1.5
             g[G_VOLUME] = -u.volume / u.reduced_volume
@@ -617,6 +670,17 @@ class ShapeSolver:
         elif name == "rho" and u.angular_momentum is not None:  # w I, I linear in rho
             w = float(self._real_consts[I_W].value)
             g[G_ROTATION] = w * self._scalar(self.inertia_form) / u.rho
+        if u.model != "SC" and name in ("reduced_area_difference", "alpha", "area", "c_kappa"):
+            # the row M - M0 (BC) or mu + k (M - M0) (ADE), M0 = 8 pi R a0, k = alpha pi c / 4A
+            M0, k = self.reference_area_difference(), self.ade_stiffness()
+            excess = self._scalar(self.g_forms[G_AREA_DIFFERENCE]) - M0
+            mu = float(self._real_consts[I_MU].value)
+            dM0 = {"reduced_area_difference": 8 * math.pi * u.radius,
+                   "area": M0 / (2 * u.area)}.get(name, 0.0)
+            dk = {"alpha": math.pi * u.c_kappa / (4 * u.area), "area": -k / u.area,
+                  "c_kappa": k / u.c_kappa}.get(name, 0.0)
+            g[G_AREA_DIFFERENCE] = -dM0 if u.model == "BC" else \
+                (dk * excess - k * dM0) / (1 + k) - (mu + k * excess) * dk / (1 + k) ** 2
         if self.is_last:
             d[self.n_owned:] = g
         D.scale(TO_UNIT[name](self.R, self.K))
@@ -643,13 +707,17 @@ class ShapeSolver:
 
     def functionals(self):
         """The scalars of the current state, in the scene's units: the reals, area,
-        volume, reduced volume, bending energy, moment of inertia and angular momentum."""
+        volume, reduced volume, bending energy, the model's energy, moment of inertia,
+        angular momentum and the reduced area difference M / (8 pi R)."""
         out = dict(self.reals)
         area, volume = self.area_volume()
         out.update(area=area, volume=volume,
                    reduced_volume=3 * volume / (4 * math.pi * (area / (4 * math.pi)) ** 1.5)
                    if area > 0 else math.nan,
-                   bending_energy=self.bending_energy(), moment_of_inertia=self.moment_of_inertia())
+                   bending_energy=self.bending_energy(), moment_of_inertia=self.moment_of_inertia(),
+                   energy=self.energy())
+        out["reduced_area_difference"] = self.area_difference() / (8 * math.pi * math.sqrt(
+            area / (4 * math.pi))) if area > 0 else math.nan
         out["angular_momentum"] = out["w"] * out["moment_of_inertia"]
         return out
 
@@ -691,7 +759,7 @@ class ShapeSolver:
         pos, ri, rj = self._pos_c
         vals[pos] = bd.B[rj, ri]
         P.setValuesCSR(self._csr_ptr, self._cols, vals, addv=PETSc.InsertMode.INSERT)
-        for i in range(NR):
+        for i in range(self.nr):
             cols = self._row_pattern[i]
             if len(cols):
                 P.setValues(self.real_rows[i:i + 1], self.owned_cols[cols], bd.C[i, cols],
@@ -822,8 +890,9 @@ class ShapeSolver:
     def residual_tolerances(self):
         """(atol, floor) of the residual norm at the current state: ATOL and the round-off
         floor ROUNDOFF n^1.5, both scaled by the size of the residual's terms."""
-        L, p0, p_ext, w = (abs(float(k.value)) for k in self._real_consts)
-        scale = max(1.0, p0, p_ext, self.unit.rho * w**2, self.unit.c_kappa)
+        L, p0, p_ext, w = (abs(float(k.value)) for k in self._real_consts[:NR])
+        mu = abs(float(self._real_consts[I_MU].value)) if self.nr > NR else 0.0
+        scale = max(1.0, p0, p_ext, self.unit.rho * w**2, self.unit.c_kappa, mu)
         return ATOL * scale, ROUNDOFF * self.n_global**1.5 * scale
 
     def solve(self):
@@ -861,6 +930,21 @@ class ShapeSolver:
     def bending_energy(self):
         """H = c_kappa/2 int (kappa - c0)^2 dA, which does not depend on the scale."""
         return self.K * self._scalar(self.energy_form)
+
+    def area_difference(self):
+        """M = int kappa dA in the scene's units (8 pi R on a sphere; the leaflets' area
+        difference over their distance)."""
+        return self.R * self._scalar(self.M_form)
+
+    def energy(self, M=None):
+        """The model's energy: the bending energy, plus in ADE the penalty
+        alpha pi c_kappa / (8 A) (M - M0)^2 (scene units; M: area_difference())."""
+        E, s = self.bending_energy(), self.scene
+        if s.model == "ADE":
+            M = self.area_difference() if M is None else M
+            E += s.alpha * math.pi * s.c_kappa / (8 * s.area) * \
+                (M - 8 * math.pi * s.radius * s.reduced_area_difference) ** 2
+        return E
 
     def moment_of_inertia(self):
         """I = rho int r^2 dA in the scene's units."""

@@ -51,6 +51,10 @@ class Stability:
     """The mode-m second variations at the current state of a ShapeSolver (read only)."""
 
     def __init__(self, solver, jit=None):
+        if "area_difference" in solver.terms:
+            from .scene import InputError
+            raise InputError("the stability analysis is not built for the BC and ADE models "
+                             "(only SC: a scene without reduced_area_difference)")
         self.solver = solver
         self.comm = solver.comm
         k = solver.scene.degree
@@ -501,6 +505,9 @@ def attach(obj, modes=4, comm=MPI.COMM_WORLD, grading=0.0, n_eigs=4, after_point
         if p.converged and p.reason == "SPHERE_AT_VHAT_1":  # its discrete Vhat is below 1
             p.notes.append("stability: not computed at Vhat = 1 (the sphere, the only shape "
                            "of its area and volume)")
+            continue
+        if p.converged and getattr(p, "model", "SC") != "SC":
+            p.notes.append(f"stability: not computed in the {p.model} model (built for SC only)")
             continue
         if p.converged and p.c_kappa == 0:  # see cli.py: the index depends on the mesh
             p.notes.append("stability: not computed at c_kappa = 0 (without bending the "

@@ -65,6 +65,17 @@ def spontaneous_curvature(psi, kappa, r, xi, L, c_kappa, c0, dx):
     return c_kappa * c0 * (2 * d_s(psi, L) * ufl.sin(psi) - c0 * r * kappa / 2) * xi * L * dx
 
 
+def area_difference(psi, xi, mu, L, dx):
+    """The force of the multiplier mu of the area difference M = int kappa dA, mu 2 K, times r.
+
+    d M = int 2 K phi dA for a normal displacement phi (see spontaneous_curvature), and
+    mu enters the residual as p0 does with the area (the Lagrangian H - p0 A - p_ext V
+    - mu M): so dE/dM0 = mu at a solution, and the SC model's c0-linear force is this
+    term at mu = c_kappa c0. r K = psi_s sin(psi).
+    """
+    return mu * 2 * d_s(psi, L) * ufl.sin(psi) * xi * L * dx
+
+
 def tension(kappa, r, xi, p0, L, dx):
     """Surface tension p0 kappa, times r."""
     return p0 * r * kappa * xi * L * dx
@@ -99,6 +110,12 @@ def area(r, L, dx):
 def volume(psi, r, L, dx):
     """pi int r^2 sin(psi) ds: the enclosed volume (pairs with p_ext)."""
     return math.pi * r**2 * ufl.sin(psi) * L * dx
+
+
+def integrated_mean_curvature(kappa, r, L, dx):
+    """M = int kappa dA (8 pi R on a sphere): the leaflets' area difference over their
+    distance (pairs with mu in the BC and ADE models)."""
+    return kappa * 2 * math.pi * r * L * dx
 
 
 def bending_energy(psi, kappa, r, L, c_kappa, dx, c0=0):

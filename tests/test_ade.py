@@ -1,0 +1,166 @@
+"""The bilayer-coupling (BC) and area-difference-elasticity (ADE) models.
+
+M = int kappa dA (8 pi R on a sphere), Delta a = M / (8 pi R). BC fixes M = M0 with the
+multiplier mu; ADE adds (k/2) (M - M0)^2, k = alpha pi c_kappa / (4 A). Convention (as p0
+and p_ext): the Lagrangian is E - p0 A - p_ext V - mu M, so the residual gains + mu 2 K
+(forms.area_difference) and dE/dM0 = mu. The SC energy c_kappa/2 int (kappa - c0)^2 dA
+is H - c_kappa c0 M + c_kappa c0^2 A / 2: an SC solution is the BC solution at its own
+M with mu = +c_kappa c0 and p0 lower by c_kappa c0^2 / 2, an exact identity of the
+discrete equations (the same forms).
+"""
+
+import math
+
+import numpy as np
+import pytest
+from mpi4py import MPI
+
+from fenics_membrane import Scene, ShapeSolver, guesses, solve
+from fenics_membrane.scene import InputError
+from fenics_membrane.solver import NR, PARAMETERS
+
+COMM = MPI.COMM_SELF
+# area and c_kappa off the unit scale, so that the units of M0, mu and k are checked too
+BASE = Scene(reduced_volume=0.75, area=9.0, c_kappa=1.5, cells=16, degree=4)
+C0 = 0.7
+
+
+@pytest.fixture(scope="module")
+def pair():
+    """SC at c0 = 0.7 and BC at c0 = 0 with the SC solution's reduced area difference."""
+    sc = solve(BASE.with_(c0=C0), "oblate", comm=COMM)
+    bc = solve(BASE.with_(reduced_area_difference=sc.reduced_area_difference), sc, comm=COMM)
+    assert sc.converged and bc.converged, (sc.summary(), bc.summary())
+    return sc, bc
+
+
+def test_terms_and_reals():
+    """No area-difference term or real in the SC model; one of each in BC and ADE."""
+    assert ShapeSolver(BASE.with_(cells=4), COMM).nr == NR
+    for extra in (dict(reduced_area_difference=1.1), dict(reduced_area_difference=1.1, alpha=2.0)):
+        s = ShapeSolver(BASE.with_(cells=4, **extra), COMM)
+        assert s.nr == NR + 1 and "area_difference" in s.terms
+        assert s.n_global == s.n_fields + NR + 1
+
+
+def test_bc_reproduces_sc(pair):
+    """The same shape, mu = +c_kappa c0, p0_BC = p0_SC - c_kappa c0^2 / 2, the same p_ext,
+    and E_SC = H - c_kappa c0 M + c_kappa c0^2 A / 2."""
+    sc, bc = pair
+    c = BASE.c_kappa
+    assert bc.model == "BC" and sc.model == "SC" and sc.area_difference_multiplier is None
+    assert bc.reduced_area_difference == pytest.approx(sc.reduced_area_difference, abs=1e-12)
+    assert abs(bc.length - sc.length) < 1e-9
+    for key in ("r", "psi", "kappa"):
+        assert np.max(np.abs(np.subtract(bc.profile[key], sc.profile[key]))) < 1e-9, key
+    print(f"mu {bc.area_difference_multiplier!r} (c_kappa c0 = {c * C0!r}), p0 {bc.p0!r} "
+          f"(SC {sc.p0!r} - c c0^2/2 = {sc.p0 - c * C0**2 / 2!r})")
+    assert bc.area_difference_multiplier == pytest.approx(c * C0, abs=1e-9)
+    assert bc.p0 == pytest.approx(sc.p0 - c * C0**2 / 2, abs=1e-9)
+    assert bc.p_ext == pytest.approx(sc.p_ext, abs=1e-9)
+    M = 8 * math.pi * BASE.radius * bc.reduced_area_difference
+    assert bc.energy == bc.bending_energy
+    assert sc.energy == pytest.approx(bc.energy - c * C0 * M + c * C0**2 * BASE.area / 2,
+                                      rel=1e-11)
+
+
+def test_ade_tends_to_bc_as_alpha_grows(pair):
+    """ADE at alpha -> BC, its distance falling as 1/alpha; ADE at alpha = 0 is SC (c0 = 0)."""
+    sc, bc = pair
+    diffs = []
+    for alpha in (1e4, 1e5, 1e6):
+        ade = solve(BASE.with_(reduced_area_difference=bc.reduced_area_difference, alpha=alpha),
+                    bc, comm=COMM)
+        assert ade.converged and ade.model == "ADE", ade.summary()
+        diffs.append((abs(ade.p0 - bc.p0),
+                      abs(ade.area_difference_multiplier - bc.area_difference_multiplier),
+                      abs(ade.reduced_area_difference - bc.reduced_area_difference)))
+    diffs = np.array(diffs)
+    print("ADE - BC at alpha = 1e4, 1e5, 1e6 (p0, mu, Delta a):", diffs.tolist())
+    assert np.all(np.abs(diffs[:-1] / diffs[1:] / 10 - 1) < 0.1), diffs
+    zero = solve(BASE.with_(reduced_area_difference=1.2, alpha=0.0), sc, comm=COMM)
+    plain = solve(BASE, sc, comm=COMM)
+    assert zero.converged and plain.converged
+    assert zero.area_difference_multiplier == 0.0
+    for key in ("p0", "p_ext", "length", "energy", "reduced_area_difference"):
+        assert getattr(zero, key) == pytest.approx(getattr(plain, key), rel=1e-10, abs=1e-10), key
+
+
+@pytest.mark.parametrize("alpha", [None, 50.0])
+def test_dE_dM0_is_the_multiplier(pair, alpha):
+    """dE/dM0 = mu along BC (alpha None) and ADE solutions, E the model's energy, by
+    central differences in Delta a0 with one Richardson step (error h^4). The discrete
+    identity holds to the discretisation error: 1.9e-7 on P4/16, 9e-10 on P4/32 (h^8)."""
+    sc, bc = pair
+    a0 = bc.reduced_area_difference
+    scene = BASE.with_(reduced_area_difference=a0, alpha=alpha, cells=32)
+    mid = solve(scene, bc, comm=COMM)
+    assert mid.converged
+
+    def central(h):
+        lo, hi = (solve(scene.with_(reduced_area_difference=a0 + d), mid, comm=COMM)
+                  for d in (-h, h))
+        assert lo.converged and hi.converged
+        return (hi.energy - lo.energy) / (2 * h * 8 * math.pi * BASE.radius)
+
+    h = 4e-5
+    fd = (4 * central(h / 2) - central(h)) / 3
+    mu = mid.area_difference_multiplier
+    print(f"{mid.model}: dE/dM0 {fd!r}, mu {mu!r}, relative difference {abs(fd - mu) / abs(mu):.1e}")
+    assert abs(fd - mu) < 1e-8 * abs(mu)
+
+
+@pytest.mark.parametrize("extra", [dict(reduced_area_difference=1.05),
+                                   dict(reduced_area_difference=1.05, alpha=30.0)])
+def test_parameter_derivative_is_the_residuals(extra):
+    """derivative(name) = (F(p + h) - F(p - h)) / 2h at a fixed state (not a solution) for
+    the parameters the area-difference row depends on."""
+    sc = BASE.with_(cells=8, degree=3, c0=0.4, **extra)
+    s = ShapeSolver(sc, COMM)
+    g = guesses.make("oblate", sc)
+    s.set_guess(dict(g, mu=0.3))
+    X = s.state()
+    F1, F2 = X.duplicate(), X.duplicate()
+    names = [n for n in PARAMETERS if s.continuable(n) is None]
+    assert ("alpha" in names) == ("alpha" in extra) and "reduced_area_difference" in names
+    for name in ("reduced_area_difference", "alpha", "area", "c_kappa"):
+        if name not in names:
+            continue
+        v = s.parameter(name)
+        h = 1e-5 * max(1.0, abs(v))
+        D = s.derivative(name).copy()
+        s.set_parameter(name, v + h)
+        s.residual(X, F1)
+        s.set_parameter(name, v - h)
+        s.residual(X, F2)
+        s.set_parameter(name, v)
+        F1.axpy(-1.0, F2)
+        F1.scale(1 / (2 * h))
+        F1.axpy(-1.0, D)
+        assert D.norm() > 0, name
+        assert F1.norm() <= 1e-7 * D.norm(), (name, F1.norm(), D.norm())
+
+
+def test_bc_p0_converges_as_h_to_the_2k():
+    """p0 of a BC oblate shape: P2 on 16 and 32 cells against P4 on 32, order 4."""
+    scene = BASE.with_(reduced_area_difference=1.04)
+    ref = solve(scene.with_(cells=32), "oblate", comm=COMM)
+    errs = [abs(solve(scene.with_(cells=n, degree=2), ref, comm=COMM).p0 - ref.p0)
+            for n in (16, 32)]
+    order = math.log2(errs[0] / errs[1])
+    print(f"BC p0 errors P2/16, P2/32: {errs}, order {order:.2f}")
+    assert 3.6 < order < 4.4
+
+
+def test_sphere_and_bad_input():
+    """At Vhat = 1 the BC model has the sphere only at Delta a0 = 1; bad input is one line."""
+    sphere = solve(BASE.with_(reduced_volume=1.0, reduced_area_difference=1.0), comm=COMM)
+    assert sphere.converged and sphere.reduced_area_difference == pytest.approx(1, abs=1e-9)
+    other = solve(BASE.with_(reduced_volume=1.0, reduced_area_difference=1.1), comm=COMM)
+    assert not other.converged and other.reason == "NO_EQUILIBRIUM_AT_VHAT_1"
+    with pytest.raises(InputError, match="needs a reduced area difference"):
+        Scene(alpha=1.0)
+    with pytest.raises(InputError, match="alpha must be non-negative"):
+        Scene(reduced_area_difference=1.0, alpha=-1.0)
+    with pytest.raises(InputError, match="finite"):
+        Scene(reduced_area_difference=math.nan)

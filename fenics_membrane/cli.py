@@ -44,14 +44,14 @@ UNUSED = {
                  "guess_harmonics": "discover runs from its own starts",
                  "start": "discover runs from its own starts",
                  "check": "discover has no error check"},
-    "diagram": {"reduced_area_difference": "diagram works in the SC model", "alpha": "diagram works in the SC model",
+    "diagram": {"area_difference": "diagram works in the SC model", "alpha": "diagram works in the SC model",
                 "guess": "diagram runs from its own starts",
                 "guess_amplitude": "diagram runs from its own starts",
                 "guess_harmonics": "diagram runs from its own starts",
                 "start": "diagram runs from its own starts",
                 "p_ext": "diagram works at a given volume",
                 "angular_momentum": "diagram works at a given w"},
-    "phase": {"reduced_area_difference": "phase works in the SC model", "alpha": "phase works in the SC model",
+    "phase": {"area_difference": "phase works in the SC model", "alpha": "phase works in the SC model",
                 "reduced_volume": "phase takes --reduced-volumes",
               "p_ext": "phase works at given volumes",
               "angular_momentum": "phase takes --angular-momenta",
@@ -60,7 +60,7 @@ UNUSED = {
               "guess_amplitude": "phase runs from its own starts",
               "guess_harmonics": "phase runs from its own starts",
               "start": "phase runs from its own starts"},
-    "sweep": {"reduced_area_difference": "sweep works in the SC model", "alpha": "sweep works in the SC model",
+    "sweep": {"area_difference": "sweep works in the SC model", "alpha": "sweep works in the SC model",
                 "reduced_volume": "sweep takes --reduced-volumes",
               "p_ext": "sweep works at given volumes",
               "angular_momentum": "sweep works at given w",
@@ -121,7 +121,7 @@ def _physics(p, with_volume, unused=()):
     p.add_argument("--c0", type=float, default=0.0,
                    help="spontaneous curvature: energy c_kappa/2 int (kappa - c0)^2 dA, kappa "
                         "= 2/R on a sphere (default 0)")
-    p.add_argument("--area-difference", dest="reduced_area_difference", type=float,
+    p.add_argument("--area-difference", type=float,
                    metavar="DA", help="reduced area difference Delta a0 = M0 / (8 pi R), M = "
                    "int kappa dA (1 on the sphere): fixed in the bilayer-coupling model (BC), "
                    "or the reference value of ADE with --alpha (default: SC model)")
@@ -599,8 +599,8 @@ def _run(args, comm):
         raise InputError("branch --parameter w at --reduced-volume 1: a rotating sphere is "
                          "no equilibrium (take Vhat < 1)")
     physics = {k: getattr(args, k) for k in ("rho", "c_kappa", "c0", "area", "p_ext",
-                                             "angular_momentum", "reduced_area_difference",
-                                             "alpha")}
+                                             "angular_momentum", "alpha")}
+    physics["reduced_area_difference"] = args.area_difference
     if args.command in ("branch", "diagram"):
         if args.parameter == "w" and args.angular_momentum is not None:
             raise InputError("branch --parameter w cannot take --angular-momentum (w is then an unknown)")
@@ -617,8 +617,9 @@ def _run(args, comm):
                                  + (" (the starting shape's)" if name == "p_ext" else ""))
             given = w if name == "w" else physics[name]
             if given is not None and given != Scene.__dataclass_fields__[name].default:
+                flag = "area-difference" if name == "reduced_area_difference" else args.parameter
                 raise InputError(f"branch --parameter {args.parameter} takes --from, not "
-                                 f"--{args.parameter}")
+                                 f"--{flag}")
             if name == "w":
                 w = args.start_value
             else:
@@ -648,8 +649,10 @@ def _run(args, comm):
         raise InputError("--stability needs --c-kappa > 0: without bending the discrete second "
                          "variation has spurious modes (its index depends on the mesh)")
     if getattr(args, "branch_points", False) and (
-            args.c_kappa == 0 or scene.p_ext is not None or scene.angular_momentum is not None):
-        raise InputError("--branch-points works at given Vhat and w with --c-kappa > 0 (it "
+            args.c_kappa == 0 or scene.p_ext is not None or scene.angular_momentum is not None
+            or scene.model != "SC"):
+        raise InputError("--branch-points works at given Vhat and w with --c-kappa > 0 in the SC "
+                         "model (it "
                          "uses the m = 0 second variation at fixed w)")
     guess = api.load_start(args.start) if args.start else args.guess
     if args.guess_harmonics:

@@ -98,6 +98,9 @@ class Result(_JSONFile):
         return (f"{state} ({self.reason}, {self.newton_iterations} its): Vhat={self.reduced_volume:.6g} "
                 f"w={self.w:.10g} p0={self.p0:.10g} p_ext={self.p_ext:.10g} L={self.length:.10g} "
                 f"H={self.bending_energy:.8g} closure={self.closure_residual:.1e} "
+                + (f"{self.model}: mu={self.area_difference_multiplier:.10g} "
+                   f"Da={self.reduced_area_difference:.10g} E={self.energy:.10g} "
+                   if self.model in ("BC", "ADE") else "")
                 + (f"err(p0)~{self.error_estimate['p0']:.1e} err(p_ext)~"
                    f"{self.error_estimate['p_ext']:.1e} " if self.error_estimate else "") +
                 f"[P{self.degree}, {self.cells} cells, {self.ranks} rank(s), {self.solve_seconds:.3f} s]")

@@ -642,9 +642,6 @@ def _run(args, comm):
                              f"got {args.modes}")
     elif getattr(args, "stability", False):
         args.modes = 4
-    if getattr(args, "stability", False) and scene.model != "SC":
-        raise InputError(f"--stability is not built for the {scene.model} model (only SC: "
-                         f"without --area-difference)")
     if getattr(args, "stability", False) and args.c_kappa == 0:
         raise InputError("--stability needs --c-kappa > 0: without bending the discrete second "
                          "variation has spurious modes (its index depends on the mesh)")

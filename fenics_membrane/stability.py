@@ -51,10 +51,6 @@ class Stability:
     """The mode-m second variations at the current state of a ShapeSolver (read only)."""
 
     def __init__(self, solver, jit=None):
-        if "area_difference" in solver.terms:
-            from .scene import InputError
-            raise InputError("the stability analysis is not built for the BC and ADE models "
-                             "(only SC: a scene without reduced_area_difference)")
         self.solver = solver
         self.comm = solver.comm
         k = solver.scene.degree
@@ -66,6 +62,9 @@ class Stability:
         self.m, self.wa, self.wb = c(), c(), c()
         # the spontaneous curvature, in the forms only where the solver has its term
         self.c0 = c() if "spontaneous" in solver.terms else 0.0
+        # BC and ADE: the multiplier mu of M = int kappa dA (its term -mu M), and for m = 0
+        # the constraint dM = 0 (BC) or the rank-one term k (dM)^2 (ADE)
+        self.mu = c() if "area_difference" in solver.terms else 0.0
         psi, kappa, r = ufl.split(solver.u)
         U = fem.Function(self.W)  # the perturbation's point of expansion: zero
         u, beta, mu = ufl.split(U)
@@ -77,6 +76,7 @@ class Stability:
             p = sv.Perturbation(u, beta, self.m, cos, sin, L)
             g = sv.surface(psi, kappa, r, L, p)
             return (sv.bending(g, self.ck, self.c0) + sv.tension(g, self.p0)
+                    + (0.0 if isinstance(self.mu, float) else sv.area_difference(g, self.mu))
                     + sv.centrifugal(g, self.rho, self.w) + sv.pressure(p, kappa, r, self.p_ext))
 
         # theta integral, exact for densities quadratic in (cos m theta, sin m theta):
@@ -98,6 +98,8 @@ class Stability:
             "centroid": sv.centroid_row(vu, psi, kappa, r),
             "product": sv.product_of_inertia_row(vu, psi, kappa, r, self.z, self.rho),
         }
+        if not isinstance(self.mu, float):
+            rows["area_difference"] = sv.area_difference_row(vu, psi, L)
         self.row_forms = {key: compat.form(self.wa * f * L * dx, jit) for key, f in rows.items()}
         self.scalar_forms = {
             "area": compat.form(2 * math.pi * r * L * dx, jit),
@@ -135,6 +137,9 @@ class Stability:
         self.rho.value, self.ck.value = s.unit.rho, s.unit.c_kappa
         if not isinstance(self.c0, float):
             self.c0.value = s.unit.c0
+        if not isinstance(self.mu, float):
+            from .solver import MU_TO_UNIT
+            self.mu.value = re["mu"] * MU_TO_UNIT(R, K)
         prof = s.profile()
         t, zn = prof["s"] / re["L"], prof["z"] / R
         self.z.interpolate(lambda x: np.interp(x[0], t, zn))
@@ -185,6 +190,12 @@ class Stability:
             if area:
                 out.append(("area", self._row("area", bcs), 0.0))
             out.append(("volume", self._row("volume", bcs), 0.0))
+            model = self.solver.scene.model
+            k = self.solver.ade_stiffness()
+            if model == "BC":
+                out.append(("area_difference", self._row("area_difference", bcs), 0.0))
+            elif model == "ADE" and k > 0:
+                out.append(("area_difference", self._row("area_difference", bcs), -1 / k))
             if neutral:
                 out.append(("axial", self._row("axial", bcs), 0.0))
             if fixed == "J" and w != 0:
@@ -506,9 +517,6 @@ def attach(obj, modes=4, comm=MPI.COMM_WORLD, grading=0.0, n_eigs=4, after_point
             p.notes.append("stability: not computed at Vhat = 1 (the sphere, the only shape "
                            "of its area and volume)")
             continue
-        if p.converged and getattr(p, "model", "SC") != "SC":
-            p.notes.append(f"stability: not computed in the {p.model} model (built for SC only)")
-            continue
         if p.converged and p.c_kappa == 0:  # see cli.py: the index depends on the mesh
             p.notes.append("stability: not computed at c_kappa = 0 (without bending the "
                            "discrete second variation has spurious modes)")
@@ -521,7 +529,9 @@ def attach(obj, modes=4, comm=MPI.COMM_WORLD, grading=0.0, n_eigs=4, after_point
                            f"more --cells)")
             continue
         scene = Scene(reduced_volume=p.reduced_volume, w=p.w, rho=p.rho, c_kappa=p.c_kappa,
-                      c0=getattr(p, "c0", 0.0), area=p.area, cells=p.cells, degree=p.degree, grading=grading)
+                      c0=getattr(p, "c0", 0.0), area=p.area, cells=p.cells, degree=p.degree, grading=grading,
+                      reduced_area_difference=getattr(p, "reference_area_difference", None),
+                      alpha=getattr(p, "alpha", None))
         try:
             solver.set_parameters(scene)
         except (AttributeError, ValueError):

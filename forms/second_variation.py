@@ -98,6 +98,17 @@ def bending(g, c_kappa, c0=0):
     return c_kappa / 2 * k**2 * area_density(g)
 
 
+def area_difference(g, mu):
+    """The term -mu kappa |X_s x X_theta| of the Lagrangian (-mu M, M = int kappa dA: the
+    multiplier of the BC and ADE models, as forms.area_difference)."""
+    return -mu * mean_curvature(g) * area_density(g)
+
+
+def area_difference_row(u, psi, L):
+    """dM = int 2 K u dA per ds dtheta, divided by 2 pi (r K = psi_s sin psi)."""
+    return 2 * psi.dx(0) / L * ufl.sin(psi) * u
+
+
 def tension(g, p0):
     """-p0 times the area density (the multiplier of the area, project sign)."""
     return -p0 * area_density(g)

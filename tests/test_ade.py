@@ -18,6 +18,7 @@ from mpi4py import MPI
 from fenics_membrane import Scene, ShapeSolver, guesses, solve
 from fenics_membrane.scene import InputError
 from fenics_membrane.solver import NR, PARAMETERS
+from fenics_membrane.stability import Stability
 
 COMM = MPI.COMM_SELF
 # area and c_kappa off the unit scale, so that the units of M0, mu and k are checked too
@@ -164,3 +165,30 @@ def test_sphere_and_bad_input():
         Scene(reduced_area_difference=1.0, alpha=-1.0)
     with pytest.raises(InputError, match="finite"):
         Scene(reduced_area_difference=math.nan)
+
+
+def test_second_variation(pair):
+    """The second variations of SC and of BC at the same shape have the same density (the
+    term -mu M at mu = c_kappa c0 is the SC energy's c0-linear part): equal spectra for
+    m = 2; for m = 0 BC adds the constraint dM = 0, so its eigenvalues interlace the SC
+    ones (the SC's second, 939, is removed); ADE's rank-one term k (dM)^2 tends to that
+    constraint as alpha grows."""
+    sc, bc = pair
+    spectra = []
+    for scene, guess in ((BASE.with_(c0=C0), sc),
+                         (BASE.with_(reduced_area_difference=bc.reduced_area_difference), bc),
+                         (BASE.with_(reduced_area_difference=bc.reduced_area_difference,
+                                     alpha=1e6), bc)):
+        s = ShapeSolver(scene, COMM)
+        assert solve(scene, guess, comm=COMM, solver=s).converged
+        st = Stability(s)
+        spectra.append({m: st.mode(m, "w", n_eigs=3) for m in (0, 2)})
+    (a, b, c) = spectra
+    print("m = 0 eigenvalues SC, BC, ADE(1e6):", [x[0]["eigenvalues"] for x in spectra])
+    assert a[2]["index"] == b[2]["index"] == 1
+    assert np.allclose(a[2]["eigenvalues"], b[2]["eigenvalues"], rtol=1e-9)
+    sc0, bc0 = np.array(a[0]["eigenvalues"]), np.array(b[0]["eigenvalues"])
+    assert a[0]["index"] == b[0]["index"] == 0
+    assert np.all(sc0[:-1] - 1e-9 * abs(sc0[:-1]) <= bc0[:-1]) and np.all(bc0[:-1] <= sc0[1:] * (1 + 1e-9))
+    assert abs(bc0[0] - sc0[0]) < 1e-9 * sc0[0] and bc0[1] > 2 * sc0[1]  # 939 is gone
+    assert np.allclose(c[0]["eigenvalues"], bc0, rtol=1e-3)

@@ -13,6 +13,7 @@ import math
 
 import numpy as np
 import pytest
+from dolfinx import fem
 from mpi4py import MPI
 
 from fenics_membrane import Scene, ShapeSolver, guesses, solve
@@ -172,7 +173,7 @@ def test_second_variation(pair):
     term -mu M at mu = c_kappa c0 is the SC energy's c0-linear part): equal spectra for
     m = 2; for m = 0 BC adds the constraint dM = 0, so its eigenvalues interlace the SC
     ones (the SC's second, 939, is removed); ADE's rank-one term k (dM)^2 tends to that
-    constraint as alpha grows."""
+    constraint as alpha grows. The row dM itself: Gauss-Bonnet."""
     sc, bc = pair
     spectra = []
     for scene, guess in ((BASE.with_(c0=C0), sc),
@@ -183,6 +184,13 @@ def test_second_variation(pair):
         assert solve(scene, guess, comm=COMM, solver=s).converged
         st = Stability(s)
         spectra.append({m: st.mode(m, "w", n_eigs=3) for m in (0, 2)})
+        if scene.model == "BC":  # the row dM at the uniform displacement u = 1 is
+            # int 2 K dA = 8 pi (Gauss-Bonnet), whatever the shape
+            one = fem.Function(st.W)
+            one.sub(0).interpolate(lambda x: np.ones_like(x[0]))
+            row = st._row("area_difference", st._set_mode(0))
+            gauss_bonnet = COMM.allreduce(row @ one.x.array[: st.n_owned])
+            assert abs(gauss_bonnet - 8 * math.pi) < 1e-8, gauss_bonnet
     (a, b, c) = spectra
     print("m = 0 eigenvalues SC, BC, ADE(1e6):", [x[0]["eigenvalues"] for x in spectra])
     assert a[2]["index"] == b[2]["index"] == 1

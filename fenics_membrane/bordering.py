@@ -1,7 +1,7 @@
 """Keller's bordering: the bordered Newton step at the cost of the field block's LU.
 
 The Jacobian of fenics_membrane/solver.py is bordered by the reals theta (L, p0, p_ext,
-w; solver.REALS):
+w; solver.REALS, and mu in the BC and ADE models: NR = solver.nr, 4 or 5):
 
     M = [ A  B ]     A: the field block dF/du as dolfinx assembles it (the strong
         [ C  D ]        conditions made unit rows), n x n, banded (a 1D mesh)

@@ -200,3 +200,27 @@ def test_second_variation(pair):
     assert np.all(sc0[:-1] - 1e-9 * abs(sc0[:-1]) <= bc0[:-1]) and np.all(bc0[:-1] <= sc0[1:] * (1 + 1e-9))
     assert abs(bc0[0] - sc0[0]) < 1e-9 * sc0[0] and bc0[1] > 2 * sc0[1]  # 939 is gone
     assert np.allclose(c[0]["eigenvalues"], bc0, rtol=1e-3)
+
+
+def test_cli(tmp_path, capsys):
+    """--area-difference and --alpha: the JSON fields; bad combinations are one line, exit 2."""
+    import json
+
+    from fenics_membrane import cli
+    out = tmp_path / "ade.json"
+    assert cli.main(["solve", "--reduced-volume", "0.75", "--area-difference", "1.04",
+                     "--alpha", "5", "--cells", "16", "--degree", "4", "--quiet",
+                     "--json", str(out)]) == 0
+    d = json.loads(out.read_text())
+    assert d["model"] == "ADE" and d["alpha"] == 5.0 and d["reference_area_difference"] == 1.04
+    M, M0 = (8 * math.pi * a for a in (d["reduced_area_difference"], 1.04))
+    k = 5 * math.pi / (4 * 4 * math.pi)
+    assert d["area_difference_multiplier"] == pytest.approx(k * (M0 - M), rel=1e-9)
+    assert d["energy"] == pytest.approx(d["bending_energy"] + k / 2 * (M - M0) ** 2, rel=1e-12)
+    for argv, message in ((["solve", "--reduced-volume", "0.75", "--alpha", "5"], "needs a reduced"),
+                          (["sweep", "--area-difference", "1.04", "--w-values", "0",
+                            "--reduced-volumes", "0.9"], "sweep does not use --area-difference")):
+        capsys.readouterr()
+        assert cli.main(argv) == 2
+        err = capsys.readouterr().err
+        assert message in err and len(err.strip().splitlines()) == 1, err

@@ -83,8 +83,8 @@ class Result(_JSONFile):
     # M / (8 pi R), M = int kappa dA; BC and ADE: the prescribed (reference) value, the
     # multiplier mu of M (dE/dM0, scene units) and in ADE alpha
     model: str = "SC"
-    energy: float = None
-    reduced_area_difference: float = None
+    energy: "float | None" = None  # null stays None (files without it)
+    reduced_area_difference: "float | None" = None  # null stays None (files without it)
     reference_area_difference: "float | None" = None  # null stays None
     area_difference_multiplier: "float | None" = None  # null stays None
     alpha: "float | None" = None  # null stays None

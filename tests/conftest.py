@@ -57,3 +57,23 @@ def tables():
 @pytest.fixture(scope="session")
 def four_pi():
     return 4 * math.pi
+
+
+def assert_parameter_derivatives(solver, X, names, rtol=1e-7):
+    """solver.derivative(name) = (F(p + h) - F(p - h)) / 2h at the fixed state X, for each
+    name (central differences: the error is h^2 of a smooth residual)."""
+    F1, F2 = X.duplicate(), X.duplicate()
+    for name in names:
+        v = solver.parameter(name)
+        h = 1e-5 * max(1.0, abs(v))
+        D = solver.derivative(name).copy()
+        solver.set_parameter(name, v + h)
+        solver.residual(X, F1)
+        solver.set_parameter(name, v - h)
+        solver.residual(X, F2)
+        solver.set_parameter(name, v)
+        F1.axpy(-1.0, F2)
+        F1.scale(1 / (2 * h))
+        F1.axpy(-1.0, D)
+        assert D.norm() > 0, name
+        assert F1.norm() <= rtol * D.norm(), (name, F1.norm(), D.norm())

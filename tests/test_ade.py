@@ -13,6 +13,7 @@ import math
 
 import numpy as np
 import pytest
+from conftest import assert_parameter_derivatives
 from dolfinx import fem
 from mpi4py import MPI
 
@@ -122,25 +123,10 @@ def test_parameter_derivative_is_the_residuals(extra):
     g = guesses.make("oblate", sc)
     s.set_guess(dict(g, mu=0.3))
     X = s.state()
-    F1, F2 = X.duplicate(), X.duplicate()
     names = [n for n in PARAMETERS if s.continuable(n) is None]
     assert ("alpha" in names) == ("alpha" in extra) and "reduced_area_difference" in names
-    for name in ("reduced_area_difference", "alpha", "area", "c_kappa"):
-        if name not in names:
-            continue
-        v = s.parameter(name)
-        h = 1e-5 * max(1.0, abs(v))
-        D = s.derivative(name).copy()
-        s.set_parameter(name, v + h)
-        s.residual(X, F1)
-        s.set_parameter(name, v - h)
-        s.residual(X, F2)
-        s.set_parameter(name, v)
-        F1.axpy(-1.0, F2)
-        F1.scale(1 / (2 * h))
-        F1.axpy(-1.0, D)
-        assert D.norm() > 0, name
-        assert F1.norm() <= 1e-7 * D.norm(), (name, F1.norm(), D.norm())
+    assert_parameter_derivatives(s, X, [n for n in ("reduced_area_difference", "alpha", "area",
+                                                    "c_kappa") if n in names])
 
 
 def test_bc_p0_converges_as_h_to_the_2k():

@@ -8,6 +8,7 @@ import math
 
 import numpy as np
 import pytest
+from conftest import assert_parameter_derivatives
 from mpi4py import MPI
 
 from fenics_membrane import Scene, ShapeSolver, api, guesses, paper_tables, solve
@@ -39,24 +40,9 @@ def test_parameter_derivative_is_the_residuals(variant):
     s = ShapeSolver(sc, COMM)
     s.set_guess(guesses.make("oblate", sc))
     X = s.state()
-    F1, F2 = X.duplicate(), X.duplicate()
     names = [n for n in PARAMETERS if s.continuable(n) is None]
     assert len(names) == 6, names  # 8 minus the two the variant fixes as outcomes
-    for name in names:
-        v = s.parameter(name)
-        h = 1e-5 * max(1.0, abs(v))
-        D = s.derivative(name).copy()
-        s.set_parameter(name, v + h)
-        s.residual(X, F1)
-        s.set_parameter(name, v - h)
-        s.residual(X, F2)
-        s.set_parameter(name, v)
-        F1.axpy(-1.0, F2)
-        F1.scale(1 / (2 * h))
-        err = F1.copy()
-        err.axpy(-1.0, D)
-        assert D.norm() > 0, name
-        assert err.norm() <= 1e-7 * D.norm(), (name, err.norm(), D.norm())
+    assert_parameter_derivatives(s, X, names)
 
 
 def test_inner_product_does_not_grow_with_the_mesh():

@@ -233,7 +233,7 @@ def eigenmode_starts(solver, results, eps=EIGENMODE_EPS):
     fixed w where that mode is unstable (a negative eigenvalue): the direction in which
     the energy falls, where another solution of the same scene may lie."""
     from . import bifurcation
-    from .stability import MIN_NODES, Stability
+    from .stability import MIN_NODES, Stability, release
     scene = solver.scene
     if scene.cells * scene.degree < MIN_NODES or scene.c_kappa == 0:
         return []
@@ -253,6 +253,7 @@ def eigenmode_starts(solver, results, eps=EIGENMODE_EPS):
             mode = st.lowest_mode(0, "w")
         except Exception:  # a failed factorisation or eigensolve: no start from it
             continue
+        release(solver.comm)
         if mode["eigenvalue"] < 0:
             for e in eps:
                 out.append((f"{res.klass} p0={res.p0:.6g} + {e:g} R x its unstable m=0 mode",

@@ -94,7 +94,9 @@ def diagram(scene, parameter, values, starts=None, comm=MPI.COMM_WORLD, per_star
             break
         more = deflation.eigenmode_starts(solver, [b["points"][0] for b in branches[-new:]])
         new = search(values[0], more, "the eigenmode start")
+    from .stability import release
     for k, value in enumerate(values[1:], 1):
+        release(solver.comm)  # the last value's vectors and factorisations (collective)
         engine.known = []
         previous = [(f"branch {i}", b["state"]) for i, b in enumerate(branches) if b["alive"]]
         for i, b in enumerate(branches):

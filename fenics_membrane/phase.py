@@ -91,6 +91,7 @@ def phase(scene, reduced_volumes, w_values=None, angular_momenta=None, comm=MPI.
                   if math.isclose(p.reduced_volume, vh, rel_tol=0, abs_tol=1e-9)]
             rows.append(point_state(at, axis, v, vh))
         mine[i] = rows
+        stability.release(MPI.COMM_SELF)  # this w's solvers and factorisations
         if progress:
             progress(i, len(values), v)
     table = {}

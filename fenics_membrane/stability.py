@@ -469,6 +469,17 @@ def stability(solver, modes=4, n_eigs=4, jit=None, st=None):
     return out, inertia
 
 
+def release(comm):
+    """Free the PETSc objects whose Python references are gone. petsc4py 3.18 defers the
+    destruction of objects on a communicator to a collective garbage_cleanup; without it
+    every factorisation of a stability point stayed allocated (measured: about 9.5 MB per
+    point on P4/48, and a phase diagram grew to 9.6 GB per rank). Collective on comm."""
+    import gc
+    gc.collect()
+    if hasattr(PETSc, "garbage_cleanup"):
+        PETSc.garbage_cleanup(comm)
+
+
 def principal_moments(profile, rho, degree):
     """{"I_zz", "I_xx"} about the centre of mass from a profile {s, r, z} at the P_k nodes
     (degree k): Gauss quadrature of the cells' interpolating polynomials.
@@ -544,6 +555,7 @@ def attach(obj, modes=4, comm=MPI.COMM_WORLD, grading=0.0, n_eigs=4, after_point
         st = st or Stability(solver)
         try:
             p.stability, _ = stability(solver, modes, n_eigs, st=st)
+            release(comm)
         except PETSc.Error as e:  # a failed factorisation
             from . import interrupt
             if interrupt.pending:  # Ctrl-C inside PETSc (petsc4py 3.22 makes it an error)

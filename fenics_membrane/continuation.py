@@ -161,13 +161,9 @@ def natural(problem, name, values, first, make_result, min_step, progress=None, 
 def pinched(name, points, res, folds=()):
     """End a branch at a neck that closed: res, past the pinch, crosses the axis."""
     res.notes.insert(0, f"branch ends: a neck pinched off between {name} = "
-                        f"{_value(points[-1], name):.6g} and {_value(res, name):.6g} "
+                        f"{getattr(points[-1], name):.6g} and {getattr(res, name):.6g} "
                         f"(this last point crosses the axis and is no surface)")
     return Branch(parameter=name, completed=False, points=points + [res], folds=list(folds))
-
-
-def _value(res, name):
-    return getattr(res, name)
 
 
 # -- pseudo-arclength ----------------------------------------------------------------------

@@ -89,6 +89,49 @@ def cache_dir():
         pathlib.Path.home() / ".cache" / "fenics" / "membrane")
 
 
+def _loaded_once(original):
+    """FFCx's get_cached_module, for a compiled module in the cache: loaded by its path, and
+    once per process.
+
+    FFCx (0.5 and 0.9 alike) builds a new FileFinder of the cache directory for every form it
+    loads, which lists the directory: at the 1900 entries of a cache that holds every model
+    and degree that was 1.2 ms a form, 25 ms of a new solver's 53. The module's file name is
+    FFCx's own (module_name + an extension suffix, ready when module_name.c.cached exists);
+    anything else (a module still to compile, or being compiled) goes to FFCx."""
+    import importlib.machinery
+    import importlib.util
+    import pathlib
+    loaded = {}
+
+    def get_cached_module(module_name, object_names, cache_dir, timeout):
+        key = (str(cache_dir), module_name)
+        mod = loaded.get(key)
+        if mod is None and pathlib.Path(cache_dir, module_name + ".c.cached").exists():
+            for suffix in importlib.machinery.EXTENSION_SUFFIXES:
+                path = pathlib.Path(cache_dir, module_name + suffix)
+                if path.exists():
+                    spec = importlib.util.spec_from_file_location(module_name, path)
+                    mod = importlib.util.module_from_spec(spec)
+                    spec.loader.exec_module(mod)
+                    loaded[key] = mod
+                    break
+        if mod is None:
+            return original(module_name, object_names, cache_dir, timeout)
+        return [getattr(mod.lib, name) for name in object_names], mod
+
+    get_cached_module.original = original
+    return get_cached_module
+
+
+def _install_loader():
+    from ffcx.codegeneration import jit
+    if not hasattr(jit.get_cached_module, "original"):
+        jit.get_cached_module = _loaded_once(jit.get_cached_module)
+
+
+_install_loader()
+
+
 def form(a, jit=None):
     """Compile a UFL form; jit holds the JIT options (cache dir, C flags; the cache dir
     defaults to cache_dir())."""

@@ -34,7 +34,10 @@ ROOT = pathlib.Path(__file__).resolve().parent.parent
 MODES = {"keller": {"membrane_bordering": "keller"},
          "full": {"membrane_bordering": "full"},
          "former": {"membrane_bordering": "full", "mat_mumps_icntl_7": 0,
-                    "membrane_dense_border": 1}}
+                    "membrane_dense_border": 1},
+         # on several ranks, distributed at every size (no redundant solve below the
+         # crossover, fenics_membrane.solver.REDUNDANT_BELOW)
+         "distributed": {"membrane_bordering": "keller", "membrane_redundant_below": 0}}
 
 
 def worker(args):
@@ -72,6 +75,7 @@ def worker(args):
                          wall_median=statistics.median(walls), setup_wall=t_setup,
                          setup_median=statistics.median(setups),
                          p0=s.reals["p0"], p_ext=s.reals["p_ext"], unknowns=s.n_global,
+                         redundant=s.redundant,
                          fallbacks=keller.fallbacks if keller else None,
                          field_lu_level=keller.level if keller else None))
         if comm.rank == 0:
@@ -101,29 +105,37 @@ def slope(rows, lo, hi):
     return float(np.polyfit(x, y, 1)[0])
 
 
-def ranks_only(rounds, small=(256, 1024, 4096)):
+def ranks_only(rounds, small=(256, 512, 1024, 4096)):
     """1 against 2 ranks at small meshes: the median of 9 whole solves per run, runs
-    alternating 1 and 2 ranks over the rounds; prints every round and the median of the
-    rounds' ratios."""
-    jobs = [dict(mode="keller", degree=2, cells=n, repeats=9, small=True) for n in small]
-    per = {(n, q): [] for n in small for q in (1, 2)}
+    alternating 1 and 2 ranks over the rounds; on 2 ranks the default (redundant below
+    the crossover) and distributed at every size. Prints every round and the medians of
+    the rounds' ratios."""
+    modes = ("keller", "distributed")
+    jobs = [dict(mode=m, degree=2, cells=n, repeats=9, small=True) for m in modes for n in small]
+    per = {(n, q, m): [] for n in small for q in (1, 2) for m in modes}
     for i in range(rounds):
         for ranks in (1, 2):
-            for x in run(jobs, ranks):
-                per[x["cells"], ranks].append(x)
+            for x in run(jobs if ranks > 1 else jobs[:len(small)], ranks):
+                per[x["cells"], ranks, x["mode"]].append(x)
         print(f"round {i + 1}: " + "; ".join(
-            f"{n} cells {per[n, 1][-1]['wall_median'] * 1e3:.1f} / "
-            f"{per[n, 2][-1]['wall_median'] * 1e3:.1f} ms" for n in small), flush=True)
-    print("\nwhole solve, wall ms (median over repeats, then over rounds), 1 rank / 2 ranks:")
-    print(f"{'cells':>6} {'solve 1':>8} {'solve 2':>8} {'ratio':>6} {'set-up 1':>9} {'set-up 2':>9}")
+            f"{n} cells {per[n, 1, 'keller'][-1]['wall_median'] * 1e3:.1f} / "
+            f"{per[n, 2, 'keller'][-1]['wall_median'] * 1e3:.1f} / "
+            f"{per[n, 2, 'distributed'][-1]['wall_median'] * 1e3:.1f} ms" for n in small),
+            flush=True)
+    print("\nwhole solve, wall ms (median over repeats, then over rounds): 1 rank, 2 ranks "
+          "(the default), 2 ranks distributed:")
+    print(f"{'cells':>6} {'unknowns':>8} {'1 rank':>8} {'2 ranks':>8} {'ratio':>6} {'2 dist.':>8} "
+          f"{'ratio':>6} {'set-up 1':>9} {'set-up 2':>9}  2 ranks redundant")
     for n in small:
-        m = {q: statistics.median(x["wall_median"] for x in per[n, q]) for q in (1, 2)}
-        su = {q: statistics.median(x["setup_median"] for x in per[n, q]) for q in (1, 2)}
-        ratio = statistics.median(b["wall_median"] / a["wall_median"]
-                                  for a, b in zip(per[n, 1], per[n, 2]))
-        print(f"{n:>6} {m[1] * 1e3:8.2f} {m[2] * 1e3:8.2f} {ratio:6.3f} {su[1] * 1e3:9.2f} "
-              f"{su[2] * 1e3:9.2f}")
-    print("(ratio: 2 ranks over 1, the median of the rounds' ratios; set-up: a new ShapeSolver "
+        one, two, dist = per[n, 1, "keller"], per[n, 2, "keller"], per[n, 2, "distributed"]
+        med = lambda xs, k="wall_median": statistics.median(x[k] for x in xs)  # noqa: E731
+        ratio = lambda xs, one=one: statistics.median(  # noqa: E731
+            b["wall_median"] / a["wall_median"] for a, b in zip(one, xs))
+        print(f"{n:>6} {one[0]['unknowns']:>8} {med(one) * 1e3:8.2f} {med(two) * 1e3:8.2f} "
+              f"{ratio(two):6.3f} {med(dist) * 1e3:8.2f} {ratio(dist):6.3f} "
+              f"{med(one, 'setup_median') * 1e3:9.2f} {med(two, 'setup_median') * 1e3:9.2f}  "
+              f"{two[0]['redundant']}")
+    print("(ratio: over 1 rank, the median of the rounds' ratios; set-up: a new ShapeSolver "
           "and its guess)")
 
 

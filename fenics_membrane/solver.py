@@ -115,6 +115,33 @@ ROUNDOFF = 2e-16
 STEP_RTOL = 1e-7
 
 
+# Two ranks pay only above a few thousand unknowns (issue 13): below that a Newton step
+# is mostly Python work that every rank repeats, and the distributed solve adds its
+# messages and the gather of the field block for its redundant LU. So a solver handed a
+# communicator of several ranks solves a problem with fewer unknowns than this on each
+# rank alone (MPI_COMM_SELF, the same computation as one rank's), and the ranks take
+# rank 0's answer after every solve (one broadcast, so that they cannot drift apart).
+# Measured (benchmarks/cost.py --ranks-only): P2 on 256 cells (1543 unknowns) 1.045x
+# the serial time distributed, 1024 cells 0.895x. -membrane_redundant_below N sets
+# the crossover (0: always distribute).
+REDUNDANT_BELOW = 3000
+
+
+def unknowns(scene):
+    """The number of unknowns of the scene's discrete problem: three P_k fields and the
+    reals (four, five with the area difference's multiplier)."""
+    return 3 * (scene.degree * scene.cells + 1) + NR + (scene.model != "SC")
+
+
+def work_comm(comm, scene, prefix=""):
+    """The communicator a solver of `scene` given `comm` works on: comm itself, or
+    MPI_COMM_SELF (a redundant solve on every rank) below the crossover REDUNDANT_BELOW."""
+    if comm.size == 1:
+        return comm
+    below = PETSc.Options().getInt(prefix + "membrane_redundant_below", REDUNDANT_BELOW)
+    return MPI.COMM_SELF if unknowns(scene) < below else comm
+
+
 def not_continuable(scene, name):
     """None if the scene parameter `name` can be varied in `scene`, else why not."""
     if name not in PARAMETERS:
@@ -163,7 +190,12 @@ class ShapeSolver:
 
     def __init__(self, scene: Scene, comm=MPI.COMM_WORLD, options_prefix="", jit=None,
                  terms=None, vertices=None):
-        self.comm = comm
+        # comm: the ranks that share the work; self.comm: those that share the mesh, the
+        # same or (a redundant solve, below the crossover) this rank alone (work_comm)
+        self.ranks_comm = comm
+        self.comm = work_comm(comm, scene, options_prefix)
+        self.redundant = self.comm is not comm
+        comm = self.comm
         # the units, fixed for the solver's life (see the module's docstring)
         self.R = scene.radius
         self.K = scene.c_kappa if scene.c_kappa > 0 else 1.0
@@ -852,6 +884,11 @@ class ShapeSolver:
             snes.setJacobian(self._jacobian, self.J)
         snes.setFunction(self._residual, self.Fvec)
         snes.setFromOptions()
+        if self.redundant and self.ranks_comm.rank > 0:
+            # a redundant solve: the monitors (-snes_monitor, ...) of the other ranks
+            # would print rank 0's lines again
+            snes.cancelMonitor()
+            snes.getKSP().cancelMonitor()
         if self.bordering == "full":
             # The two blocks, named for -pc_type fieldsplit (ignored by other
             # preconditioners): "u", the fields, and "reals", the reals on the last rank.
@@ -919,9 +956,19 @@ class ShapeSolver:
                 raise KeyboardInterrupt from None
             raise
         seconds = self.comm.allreduce(time.perf_counter() - t0, op=MPI.MAX)
+        reason, its = self.snes.getConvergedReason(), self.snes.getIterationNumber()
+        if self.redundant:
+            reason, its, seconds = self._agree(reason, its, seconds)
         self._set_from(self.X)
-        reason = self.snes.getConvergedReason()
-        return reason > 0, _reason_name(reason), self.snes.getIterationNumber(), seconds
+        return reason > 0, _reason_name(reason), its, seconds
+
+    def _agree(self, reason, its, seconds):
+        """A redundant solve: every rank takes rank 0's state, reason, iterations and time
+        (one broadcast), so that the ranks' answers and their control flow are one."""
+        buf = np.concatenate([self.X.getArray(readonly=True), [reason, its, seconds]])
+        self.ranks_comm.Bcast(buf, root=0)
+        self.X.setArray(buf[:-3])
+        return int(buf[-3]), int(buf[-2]), float(buf[-1])
 
     # -- diagnostics ------------------------------------------------------------------
 

@@ -31,6 +31,14 @@ def exact_vhat(printed):
     return exact
 
 
+if int(os.environ.get("OMPI_COMM_WORLD_SIZE", "1")) > 1:
+    # The MPI suite tests the distributed solve: below fenics_membrane.solver's crossover
+    # (REDUNDANT_BELOW unknowns) a solver on several ranks would solve redundantly, the
+    # same computation as one rank's. tests/test_redundant_mpi.py tests that path.
+    from petsc4py import PETSc
+    PETSc.Options()["membrane_redundant_below"] = 0
+
+
 def assert_collective(ok, comm=None, msg=""):
     """Assert on every rank at once, so a failure on one rank cannot hang the other."""
     from mpi4py import MPI

@@ -127,3 +127,14 @@ def test_round_off_floor_needs_a_small_step():
     assert s._converged(s.snes, 1, (10.0, 1e-3, 1e-7)) == C.ITERATING
     assert s._converged(s.snes, 2, (10.0, 1e-10, 1e-7)) == C.CONVERGED_FNORM_ABS
     assert s._converged(s.snes, 2, (10.0, 1.0, float("nan"))) == C.DIVERGED_FNORM_NAN
+
+
+@pytest.mark.parametrize("extra", [{}, dict(cells=32, degree=4),
+                                   dict(cells=16, reduced_area_difference=1.1),
+                                   dict(cells=16, reduced_area_difference=1.1, alpha=2.0)])
+def test_unknowns_is_the_solvers_size(extra):
+    """solver.unknowns (which decides, before any solver exists, whether a solve on several
+    ranks is redundant) counts what a solver holds: three P_k fields and the reals."""
+    from fenics_membrane.solver import unknowns
+    sc = Scene(reduced_volume=0.75, **extra)
+    assert unknowns(sc) == ShapeSolver(sc, MPI.COMM_SELF).n_global

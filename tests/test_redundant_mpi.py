@@ -1,0 +1,100 @@
+"""Below the crossover a solver on two ranks solves redundantly: every rank the whole
+problem alone on MPI_COMM_SELF (fenics_membrane.solver.work_comm), the same computation
+as one rank's, and after each solve the ranks take rank 0's answer. Run with mpirun -n 2.
+
+    mpirun -n 2 --allow-run-as-root --oversubscribe /usr/bin/python3 -m pytest -q tests/test_redundant_mpi.py
+
+conftest turns the crossover off for the rest of the MPI suite (which tests the
+distributed solve); here it is the default, or set by -membrane_redundant_below.
+"""
+
+import numpy as np
+import pytest
+from conftest import assert_collective
+from mpi4py import MPI
+from petsc4py import PETSc
+
+from fenics_membrane import Scene, ShapeSolver, branch, solve
+from fenics_membrane.solver import REDUNDANT_BELOW, unknowns
+
+pytestmark = pytest.mark.mpi
+OPTION = "membrane_redundant_below"
+FIELDS = ("s", "r", "z", "psi", "kappa")
+
+
+@pytest.fixture
+def crossover():
+    """The options database without conftest's setting; set(n) gives the crossover n."""
+    opts = PETSc.Options()
+    before = opts.getString(OPTION) if opts.hasName(OPTION) else None
+    opts.delValue(OPTION)
+    yield lambda n: opts.setValue(OPTION, n)
+    opts.delValue(OPTION)
+    if before is not None:
+        opts.setValue(OPTION, before)
+
+
+def _identical(a, b):
+    """The same numbers to the last bit: p0, p_ext, L, the energy and the profile."""
+    return (a.converged and b.converged and (a.p0, a.p_ext, a.length, a.bending_energy)
+            == (b.p0, b.p_ext, b.length, b.bending_energy)
+            and all(np.array_equal(a.profile[k], b.profile[k]) for k in FIELDS))
+
+
+def _same_on_every_rank(res):
+    mine = (res.p0, res.p_ext, res.newton_iterations, res.reason, res.converged)
+    return all(t == mine for t in MPI.COMM_WORLD.allgather(mine))
+
+
+@pytest.mark.parametrize("scene, guess", [
+    (Scene(reduced_volume=0.75), "oblate"),  # the CLI's default mesh, P2/256
+    (Scene(reduced_volume=0.6, cells=32, degree=4), "prolate"),
+    (Scene(reduced_volume=0.75, w=4.0, reduced_area_difference=1.05, alpha=1.4, cells=64),
+     "oblate"),
+])
+def test_small_solve_is_one_ranks_solve(crossover, scene, guess):
+    """At the default crossover a small scene on two ranks is solved as on one, to the bit,
+    and both ranks hold the same answer."""
+    assert unknowns(scene) < REDUNDANT_BELOW
+    par = solve(scene, guess, comm=MPI.COMM_WORLD)
+    ser = solve(scene, guess, comm=MPI.COMM_SELF)
+    assert_collective(par.redundant and par.ranks == 2 and not ser.redundant and ser.ranks == 1)
+    assert_collective(_identical(par, ser), msg=f"{par.summary()} vs {ser.summary()}")
+    assert_collective(_same_on_every_rank(par))
+
+
+def test_the_crossover_is_the_number_of_unknowns(crossover):
+    """-membrane_redundant_below n: redundant exactly when the unknowns are fewer than n;
+    the distributed solve gives the same answer to round-off."""
+    sc = Scene(reduced_volume=0.75, cells=64)
+    n = unknowns(sc)
+    got = []
+    for below in (n, n + 1, 0):
+        crossover(below)
+        s = ShapeSolver(sc, MPI.COMM_WORLD)
+        got.append((s.redundant, s.n_global))
+    assert_collective(got == [(False, n), (True, n), (False, n)], msg=str(got))
+    crossover(n)
+    par = solve(sc, "oblate", comm=MPI.COMM_WORLD)
+    crossover(n + 1)
+    red = solve(sc, "oblate", comm=MPI.COMM_WORLD)
+    ok = not par.redundant and red.redundant and abs(par.p0 - red.p0) <= 1e-10 * abs(red.p0)
+    assert_collective(ok and all(np.allclose(par.profile[k], red.profile[k], rtol=0, atol=1e-10)
+                                 for k in FIELDS))
+
+
+def test_redundant_branch_with_stability_is_one_ranks(crossover):
+    """A branch (natural continuation) and its stability indices on two ranks, redundant,
+    are one rank's to the bit."""
+    from fenics_membrane import stability
+    out = []
+    for comm in (MPI.COMM_WORLD, MPI.COMM_SELF):
+        br = branch(Scene(cells=48, degree=3), "reduced_volume", 0.9, 0.7, 0.1, guess="oblate",
+                    comm=comm)
+        stability.attach(br, modes=2, comm=comm)
+        out.append(br)
+    par, ser = out
+    ok = par.completed and ser.completed and len(par.points) == len(ser.points) == 3
+    ok = ok and all(_identical(a, b) and a.stability == b.stability
+                    for a, b in zip(par.points, ser.points))
+    assert_collective(ok and all(p.redundant for p in par.points))

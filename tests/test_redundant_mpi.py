@@ -32,6 +32,7 @@ def crossover():
     opts.delValue(OPTION)
     if before is not None:
         opts.setValue(OPTION, before)
+        opts.getString(OPTION)  # read, so that PETSc does not list it as unused at the end
 
 
 def _identical(a, b):

@@ -35,9 +35,9 @@ MODES = {"keller": {"membrane_bordering": "keller"},
          "full": {"membrane_bordering": "full"},
          "former": {"membrane_bordering": "full", "mat_mumps_icntl_7": 0,
                     "membrane_dense_border": 1},
-         # on several ranks, distributed at every size (no redundant solve below the
-         # crossover, fenics_membrane.solver.REDUNDANT_BELOW)
-         "distributed": {"membrane_bordering": "keller", "membrane_redundant_below": 0}}
+         # on several ranks, distributed at every size (no serial solve below the
+         # crossover, fenics_membrane.solver.SERIAL_BELOW)
+         "distributed": {"membrane_bordering": "keller", "membrane_serial_below": 0}}
 
 
 def worker(args):
@@ -75,7 +75,7 @@ def worker(args):
                          wall_median=statistics.median(walls), setup_wall=t_setup,
                          setup_median=statistics.median(setups),
                          p0=s.reals["p0"], p_ext=s.reals["p_ext"], unknowns=s.n_global,
-                         redundant=s.redundant,
+                         serial=s.serial,
                          fallbacks=keller.fallbacks if keller else None,
                          field_lu_level=keller.level if keller else None))
         if comm.rank == 0:
@@ -107,7 +107,7 @@ def slope(rows, lo, hi):
 
 def ranks_only(rounds, small=(256, 512, 1024, 4096)):
     """1 against 2 ranks at small meshes: the median of 9 whole solves per run, runs
-    alternating 1 and 2 ranks over the rounds; on 2 ranks the default (redundant below
+    alternating 1 and 2 ranks over the rounds; on 2 ranks the default (serial below
     the crossover) and distributed at every size. Prints every round and the medians of
     the rounds' ratios."""
     modes = ("keller", "distributed")
@@ -122,21 +122,23 @@ def ranks_only(rounds, small=(256, 512, 1024, 4096)):
             f"{per[n, 2, 'keller'][-1]['wall_median'] * 1e3:.1f} / "
             f"{per[n, 2, 'distributed'][-1]['wall_median'] * 1e3:.1f} ms" for n in small),
             flush=True)
-    print("\nwhole solve, wall ms (median over repeats, then over rounds): 1 rank, 2 ranks "
-          "(the default), 2 ranks distributed:")
-    print(f"{'cells':>6} {'unknowns':>8} {'1 rank':>8} {'2 ranks':>8} {'ratio':>6} {'2 dist.':>8} "
-          f"{'ratio':>6} {'set-up 1':>9} {'set-up 2':>9}  2 ranks redundant")
-    for n in small:
-        one, two, dist = per[n, 1, "keller"], per[n, 2, "keller"], per[n, 2, "distributed"]
-        med = lambda xs, k="wall_median": statistics.median(x[k] for x in xs)  # noqa: E731
-        ratio = lambda xs, one=one: statistics.median(  # noqa: E731
-            b["wall_median"] / a["wall_median"] for a, b in zip(one, xs))
-        print(f"{n:>6} {one[0]['unknowns']:>8} {med(one) * 1e3:8.2f} {med(two) * 1e3:8.2f} "
-              f"{ratio(two):6.3f} {med(dist) * 1e3:8.2f} {ratio(dist):6.3f} "
-              f"{med(one, 'setup_median') * 1e3:9.2f} {med(two, 'setup_median') * 1e3:9.2f}  "
-              f"{two[0]['redundant']}")
+    for key, what in (("wall_median", "median"), ("wall", "minimum")):
+        print(f"\nwhole solve, wall ms ({what} over repeats, then the median over rounds): "
+              "1 rank, 2 ranks (the default), 2 ranks distributed:")
+        print(f"{'cells':>6} {'unknowns':>8} {'1 rank':>8} {'2 ranks':>8} {'ratio':>6} "
+              f"{'2 dist.':>8} {'ratio':>6} {'set-up 1':>9} {'set-up 2':>9}  2 ranks serial")
+        for n in small:
+            one, two, dist = per[n, 1, "keller"], per[n, 2, "keller"], per[n, 2, "distributed"]
+            med = lambda xs, k=key: statistics.median(x[k] for x in xs)  # noqa: E731
+            ratio = lambda xs, one=one, k=key: statistics.median(  # noqa: E731
+                b[k] / a[k] for a, b in zip(one, xs))
+            print(f"{n:>6} {one[0]['unknowns']:>8} {med(one) * 1e3:8.2f} {med(two) * 1e3:8.2f} "
+                  f"{ratio(two):6.3f} {med(dist) * 1e3:8.2f} {ratio(dist):6.3f} "
+                  f"{med(one, 'setup_median') * 1e3:9.2f} {med(two, 'setup_median') * 1e3:9.2f}  "
+                  f"{two[0]['serial']}")
     print("(ratio: over 1 rank, the median of the rounds' ratios; set-up: a new ShapeSolver "
-          "and its guess)")
+          "and its guess, the median over repeats; the minimum is the least disturbed by a "
+          "loaded host)")
 
 
 def main():

@@ -90,9 +90,9 @@ class Result(_JSONFile):
     alpha: "float | None" = None  # null stays None
     # the shape's class (fenics_membrane/classify.py), serialised as "class"
     klass: str = None
-    # solved on each of the ranks alone (a small problem on several ranks:
-    # solver.REDUNDANT_BELOW), ranks counting them all
-    redundant: bool = False
+    # a small problem on several ranks (solver.SERIAL_BELOW): solved on rank 0 alone and
+    # shared with the others; ranks counts them all
+    serial: bool = False
     # keys of a loaded file that this version does not know, written back as they were
     extra: dict = field(default_factory=dict)
 
@@ -107,7 +107,7 @@ class Result(_JSONFile):
                 + (f"err(p0)~{self.error_estimate['p0']:.1e} err(p_ext)~"
                    f"{self.error_estimate['p_ext']:.1e} " if self.error_estimate else "") +
                 f"[P{self.degree}, {self.cells} cells, {self.ranks} rank(s)"
-                f"{' redundant' if self.redundant else ''}, {self.solve_seconds:.3f} s]")
+                f"{', serial' if self.serial else ''}, {self.solve_seconds:.3f} s]")
 
     def as_dict(self):
         d = asdict(self)
@@ -254,7 +254,7 @@ def result_of(solver, converged: bool, reason: str, its: int, seconds: float,
         area_difference_multiplier=reals.get("mu") if s.model != "SC" else None,
         closure_residual=closure,
         cells=s.cells, degree=s.degree, ranks=solver.ranks_comm.size,
-        redundant=solver.redundant, solve_seconds=seconds,
+        serial=solver.serial, solve_seconds=seconds,
         terms=list(solver.terms), inertia=moments,
         profile={k: prof[k].tolist() for k in ("s", "r", "z", "psi", "kappa")},
         klass=classify.shape_class(prof, vhat, s.radius)[0])

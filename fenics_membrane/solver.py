@@ -115,16 +115,21 @@ ROUNDOFF = 2e-16
 STEP_RTOL = 1e-7
 
 
-# Two ranks pay only above a few thousand unknowns (issue 13): below that a Newton step
-# is mostly Python work that every rank repeats, and the distributed solve adds its
-# messages and the gather of the field block for its redundant LU. So a solver handed a
-# communicator of several ranks solves a problem with fewer unknowns than this on each
-# rank alone (MPI_COMM_SELF, the same computation as one rank's), and the ranks take
-# rank 0's answer after every solve (one broadcast, so that they cannot drift apart).
-# Measured (benchmarks/cost.py --ranks-only): P2 on 256 cells (1543 unknowns) 1.045x
-# the serial time distributed, 1024 cells 0.895x. -membrane_redundant_below N sets
-# the crossover (0: always distribute).
-REDUNDANT_BELOW = 3000
+# Two ranks pay only above a few thousand unknowns (issue 13). Below that a Newton step
+# is mostly Python work that every rank repeats, sharing the mesh adds messages and the
+# gather of the field block for its redundant LU, and two processes computing at once
+# slow each other down (on this 2-core machine each by about 10 %, whatever they compute).
+# So a solver handed several ranks builds a problem with fewer unknowns than this on each
+# rank alone (MPI_COMM_SELF), and its Newton solve runs on rank 0 while the other ranks
+# wait without spinning; they take rank 0's answer in one broadcast. All else (the
+# diagnostics, stability, continuation's own corrector) each rank computes from that same
+# state. Measured side by side (benchmarks/ranks.py, P2, two ranks over one): sharing the
+# mesh 1.085 at 256 cells (1543 unknowns), 1.015 at 512, 0.95 at 1024, 0.85 at 4096.
+# -membrane_serial_below N sets the crossover (0: always share the mesh).
+SERIAL_BELOW = 4000
+# how long a waiting rank sleeps between its tests of the broadcast (rank 0 does not wait
+# for it: a shorter sleep only wakes the idle core more often)
+IDLE_SECONDS = 2e-4
 
 
 def unknowns(scene):
@@ -135,10 +140,11 @@ def unknowns(scene):
 
 def work_comm(comm, scene, prefix=""):
     """The communicator a solver of `scene` given `comm` works on: comm itself, or
-    MPI_COMM_SELF (a redundant solve on every rank) below the crossover REDUNDANT_BELOW."""
+    MPI_COMM_SELF (the problem whole on every rank, its solve on rank 0) below the
+    crossover SERIAL_BELOW."""
     if comm.size == 1:
         return comm
-    below = PETSc.Options().getInt(prefix + "membrane_redundant_below", REDUNDANT_BELOW)
+    below = PETSc.Options().getInt(prefix + "membrane_serial_below", SERIAL_BELOW)
     return MPI.COMM_SELF if unknowns(scene) < below else comm
 
 
@@ -191,10 +197,12 @@ class ShapeSolver:
     def __init__(self, scene: Scene, comm=MPI.COMM_WORLD, options_prefix="", jit=None,
                  terms=None, vertices=None):
         # comm: the ranks that share the work; self.comm: those that share the mesh, the
-        # same or (a redundant solve, below the crossover) this rank alone (work_comm)
+        # same or, below the crossover, this rank alone (work_comm; self.serial: the
+        # Newton solve then runs on rank 0 and the other ranks take its answer)
         self.ranks_comm = comm
         self.comm = work_comm(comm, scene, options_prefix)
-        self.redundant = self.comm is not comm
+        self.serial = self.comm is not comm
+        self._sent = None  # rank 0's last broadcast of a serial solve (_share)
         comm = self.comm
         # the units, fixed for the solver's life (see the module's docstring)
         self.R = scene.radius
@@ -884,11 +892,6 @@ class ShapeSolver:
             snes.setJacobian(self._jacobian, self.J)
         snes.setFunction(self._residual, self.Fvec)
         snes.setFromOptions()
-        if self.redundant and self.ranks_comm.rank > 0:
-            # a redundant solve: the monitors (-snes_monitor, ...) of the other ranks
-            # would print rank 0's lines again
-            snes.cancelMonitor()
-            snes.getKSP().cancelMonitor()
         if self.bordering == "full":
             # The two blocks, named for -pc_type fieldsplit (ignored by other
             # preconditioners): "u", the fields, and "reals", the reals on the last rank.
@@ -942,6 +945,8 @@ class ShapeSolver:
 
     def solve(self):
         """Newton from the current state. Returns (converged, reason, iterations, seconds)."""
+        if self.serial and self.ranks_comm.rank > 0:
+            return self._share()  # rank 0 solves (see SERIAL_BELOW)
         self._get_into(self.X)
         if self._scaled_atol:
             atol, self._floor = self.residual_tolerances()
@@ -950,25 +955,49 @@ class ShapeSolver:
         t0 = time.perf_counter()
         try:
             self.snes.solve(None, self.X)
-        except PETSc.Error:
+        except BaseException as e:
+            if self.serial:  # the waiting ranks raise too (_share)
+                self._share(failed=True)
             from . import interrupt
-            if interrupt.pending:  # Ctrl-C inside a callback, turned into a PETSc error
+            if isinstance(e, PETSc.Error) and interrupt.pending:
+                # Ctrl-C inside a callback, turned into a PETSc error
                 raise KeyboardInterrupt from None
             raise
         seconds = self.comm.allreduce(time.perf_counter() - t0, op=MPI.MAX)
         reason, its = self.snes.getConvergedReason(), self.snes.getIterationNumber()
-        if self.redundant:
-            reason, its, seconds = self._agree(reason, its, seconds)
+        if self.serial:
+            return self._share(reason, its, seconds)
         self._set_from(self.X)
         return reason > 0, _reason_name(reason), its, seconds
 
-    def _agree(self, reason, its, seconds):
-        """A redundant solve: every rank takes rank 0's state, reason, iterations and time
-        (one broadcast), so that the ranks' answers and their control flow are one."""
-        buf = np.concatenate([self.X.getArray(readonly=True), [reason, its, seconds]])
-        self.ranks_comm.Bcast(buf, root=0)
-        self.X.setArray(buf[:-3])
-        return int(buf[-3]), int(buf[-2]), float(buf[-1])
+    def _share(self, reason=0, its=0, seconds=0.0, failed=False):
+        """A serial solve (below SERIAL_BELOW) on several ranks: rank 0's state, reason,
+        iterations and time to every rank in one broadcast, for which the other ranks
+        wait without spinning a core (a busy wait would slow rank 0's solve). failed:
+        rank 0's solve raised, and so do the others."""
+        comm = self.ranks_comm
+        buf = np.empty(self.n_global + 3)
+        if comm.rank == 0:
+            buf[:-3] = self.X.getArray(readonly=True)
+            buf[-3:] = (math.nan if failed else reason, its, seconds)
+        req = comm.Ibcast(buf, root=0)
+        if comm.rank == 0:
+            # rank 0 goes on at once; the broadcast completes while it computes on (the
+            # request, and its buffer, are kept until the next one)
+            if self._sent is not None:
+                self._sent[0].Wait()
+            self._sent = (req, buf)
+        else:
+            while not req.Test():
+                time.sleep(IDLE_SECONDS)
+            if math.isnan(buf[-3]):
+                raise RuntimeError("the Newton solve on rank 0 raised an error (see rank 0)")
+            self.X.setArray(buf[:-3])
+        if failed:
+            return None
+        self._set_from(self.X)
+        reason = int(buf[-3])
+        return reason > 0, _reason_name(reason), int(buf[-2]), float(buf[-1])
 
     # -- diagnostics ------------------------------------------------------------------
 

@@ -33,10 +33,10 @@ def exact_vhat(printed):
 
 if int(os.environ.get("OMPI_COMM_WORLD_SIZE", "1")) > 1:
     # The MPI suite tests the distributed solve: below fenics_membrane.solver's crossover
-    # (REDUNDANT_BELOW unknowns) a solver on several ranks would solve redundantly, the
-    # same computation as one rank's. tests/test_redundant_mpi.py tests that path.
+    # (SERIAL_BELOW unknowns) a solver on several ranks would solve on rank 0 alone and
+    # share the answer. tests/test_serial_mpi.py tests that path.
     from petsc4py import PETSc
-    PETSc.Options()["membrane_redundant_below"] = 0
+    PETSc.Options()["membrane_serial_below"] = 0
 
 
 def assert_collective(ok, comm=None, msg=""):

@@ -134,7 +134,7 @@ def test_round_off_floor_needs_a_small_step():
                                    dict(cells=16, reduced_area_difference=1.1, alpha=2.0)])
 def test_unknowns_is_the_solvers_size(extra):
     """solver.unknowns (which decides, before any solver exists, whether a solve on several
-    ranks is redundant) counts what a solver holds: three P_k fields and the reals."""
+    ranks runs on rank 0 alone) counts what a solver holds: three P_k fields and the reals."""
     from fenics_membrane.solver import unknowns
     sc = Scene(reduced_volume=0.75, **extra)
     assert unknowns(sc) == ShapeSolver(sc, MPI.COMM_SELF).n_global

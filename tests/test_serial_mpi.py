@@ -1,11 +1,11 @@
-"""Below the crossover a solver on two ranks solves redundantly: every rank the whole
-problem alone on MPI_COMM_SELF (fenics_membrane.solver.work_comm), the same computation
-as one rank's, and after each solve the ranks take rank 0's answer. Run with mpirun -n 2.
+"""Below the crossover a solver on two ranks holds the whole problem on every rank
+(MPI_COMM_SELF, fenics_membrane.solver.work_comm); its Newton solve runs on rank 0, the
+other rank waits and takes rank 0's answer. Run with mpirun -n 2.
 
-    mpirun -n 2 --allow-run-as-root --oversubscribe /usr/bin/python3 -m pytest -q tests/test_redundant_mpi.py
+    mpirun -n 2 --allow-run-as-root --oversubscribe /usr/bin/python3 -m pytest -q tests/test_serial_mpi.py
 
 conftest turns the crossover off for the rest of the MPI suite (which tests the
-distributed solve); here it is the default, or set by -membrane_redundant_below.
+distributed solve); here it is the default, or set by -membrane_serial_below.
 """
 
 import numpy as np
@@ -15,10 +15,10 @@ from mpi4py import MPI
 from petsc4py import PETSc
 
 from fenics_membrane import Scene, ShapeSolver, branch, solve
-from fenics_membrane.solver import REDUNDANT_BELOW, unknowns
+from fenics_membrane.solver import SERIAL_BELOW, unknowns
 
 pytestmark = pytest.mark.mpi
-OPTION = "membrane_redundant_below"
+OPTION = "membrane_serial_below"
 FIELDS = ("s", "r", "z", "psi", "kappa")
 
 
@@ -56,16 +56,16 @@ def _same_on_every_rank(res):
 def test_small_solve_is_one_ranks_solve(crossover, scene, guess):
     """At the default crossover a small scene on two ranks is solved as on one, to the bit,
     and both ranks hold the same answer."""
-    assert unknowns(scene) < REDUNDANT_BELOW
+    assert unknowns(scene) < SERIAL_BELOW
     par = solve(scene, guess, comm=MPI.COMM_WORLD)
     ser = solve(scene, guess, comm=MPI.COMM_SELF)
-    assert_collective(par.redundant and par.ranks == 2 and not ser.redundant and ser.ranks == 1)
+    assert_collective(par.serial and par.ranks == 2 and not ser.serial and ser.ranks == 1)
     assert_collective(_identical(par, ser), msg=f"{par.summary()} vs {ser.summary()}")
     assert_collective(_same_on_every_rank(par))
 
 
 def test_the_crossover_is_the_number_of_unknowns(crossover):
-    """-membrane_redundant_below n: redundant exactly when the unknowns are fewer than n;
+    """-membrane_serial_below n: serial exactly when the unknowns are fewer than n;
     the distributed solve gives the same answer to round-off."""
     sc = Scene(reduced_volume=0.75, cells=64)
     n = unknowns(sc)
@@ -73,20 +73,20 @@ def test_the_crossover_is_the_number_of_unknowns(crossover):
     for below in (n, n + 1, 0):
         crossover(below)
         s = ShapeSolver(sc, MPI.COMM_WORLD)
-        got.append((s.redundant, s.n_global))
+        got.append((s.serial, s.n_global))
     assert_collective(got == [(False, n), (True, n), (False, n)], msg=str(got))
     crossover(n)
     par = solve(sc, "oblate", comm=MPI.COMM_WORLD)
     crossover(n + 1)
     red = solve(sc, "oblate", comm=MPI.COMM_WORLD)
-    ok = not par.redundant and red.redundant and abs(par.p0 - red.p0) <= 1e-10 * abs(red.p0)
+    ok = not par.serial and red.serial and abs(par.p0 - red.p0) <= 1e-10 * abs(red.p0)
     assert_collective(ok and all(np.allclose(par.profile[k], red.profile[k], rtol=0, atol=1e-10)
                                  for k in FIELDS))
 
 
-def test_redundant_branch_with_stability_is_one_ranks(crossover):
-    """A branch (natural continuation) and its stability indices on two ranks, redundant,
-    are one rank's to the bit."""
+def test_serial_branch_with_stability_is_one_ranks(crossover):
+    """A branch (natural continuation) and its stability indices on two ranks, below the
+    crossover, are one rank's to the bit."""
     from fenics_membrane import stability
     out = []
     for comm in (MPI.COMM_WORLD, MPI.COMM_SELF):
@@ -98,4 +98,31 @@ def test_redundant_branch_with_stability_is_one_ranks(crossover):
     ok = par.completed and ser.completed and len(par.points) == len(ser.points) == 3
     ok = ok and all(_identical(a, b) and a.stability == b.stability
                     for a, b in zip(par.points, ser.points))
-    assert_collective(ok and all(p.redundant for p in par.points))
+    assert_collective(ok and all(p.serial for p in par.points))
+
+
+def test_a_failing_serial_solve_raises_on_every_rank(crossover):
+    """An error in rank 0's solve reaches the waiting rank too (it would wait for ever), and
+    the next solve is sound."""
+    from fenics_membrane.api import initial_guess
+    sc = Scene(reduced_volume=0.75, cells=32)
+    s = ShapeSolver(sc, MPI.COMM_WORLD)
+    s.set_guess(initial_guess(sc, "oblate"))
+    residual = s._residual
+    if MPI.COMM_WORLD.rank == 0:
+        s.snes.setFunction(lambda *args: 1 / 0, s.Fvec)
+    try:
+        s.solve()
+        raised = False
+    except (PETSc.Error, RuntimeError, ZeroDivisionError):
+        raised = True
+    assert_collective(raised, msg="a rank did not raise")
+    s.snes.setFunction(residual, s.Fvec)
+    s.set_guess(initial_guess(sc, "oblate"))
+    ok = s.solve()[0]
+    assert_collective(ok and _same_on_every_rank_scalars(s))
+
+
+def _same_on_every_rank_scalars(s):
+    mine = (s.reals["p0"], s.reals["p_ext"])
+    return all(t == mine for t in MPI.COMM_WORLD.allgather(mine))

@@ -130,6 +130,7 @@ SERIAL_BELOW = 4000
 # how long a waiting rank sleeps between its tests of the broadcast (rank 0 does not wait
 # for it: a shorter sleep only wakes the idle core more often)
 IDLE_SECONDS = 2e-4
+_SENT = []  # rank 0's broadcasts of serial solves not yet found complete (ShapeSolver._share)
 
 
 def unknowns(scene):
@@ -202,7 +203,6 @@ class ShapeSolver:
         self.ranks_comm = comm
         self.comm = work_comm(comm, scene, options_prefix)
         self.serial = self.comm is not comm
-        self._sent = None  # rank 0's last broadcast of a serial solve (_share)
         comm = self.comm
         # the units, fixed for the solver's life (see the module's docstring)
         self.R = scene.radius
@@ -983,10 +983,8 @@ class ShapeSolver:
         req = comm.Ibcast(buf, root=0)
         if comm.rank == 0:
             # rank 0 goes on at once; the broadcast completes while it computes on (the
-            # request, and its buffer, are kept until the next one)
-            if self._sent is not None:
-                self._sent[0].Wait()
-            self._sent = (req, buf)
+            # requests, and their buffers, are kept until they are found complete)
+            _SENT[:] = [sent for sent in _SENT if not sent[0].Test()] + [(req, buf)]
         else:
             while not req.Test():
                 time.sleep(IDLE_SECONDS)

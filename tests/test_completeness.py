@@ -69,3 +69,46 @@ def test_discover_finds_the_scanned_solutions_at_w4(monkeypatch):
 @pytest.mark.heavy
 def test_discover_finds_the_scanned_solutions_at_rest(monkeypatch):
     _check(0.0, 0.6, monkeypatch, ())
+
+
+# The crinkled three-neck chains discover misses at w = 4, Vhat = 0.48 (the README's
+# p0 = 44.316 and 61.280), each in a small box of the scan: (kappa(0), p0, p_ext) ranges.
+MISSED_BOXES = {"44.316": {"kappa0": (10.5, 12.0, 7), "p0": (43.0, 45.5, 7),
+                           "p_ext": (-201.0, -196.0, 7)},
+                "61.280": {"kappa0": (-12.0, -10.5, 7), "p0": (60.0, 62.5, 7),
+                           "p_ext": (-272.0, -266.0, 7)}}
+
+
+@pytest.mark.parametrize("label", sorted(MISSED_BOXES))
+def test_missed_chain_is_a_segment_between_pinches(label):
+    """Why no continuation from a known branch reaches the crinkled chains: the scanned
+    solution, solved in the FEM from its profile and followed by pseudo-arclength in Vhat
+    both ways within [0.40, 0.70], has no fold there, and at both ends of its embedded
+    stretch a neck closes (narrower than diagnostics.NECK_CLOSED R, or the branch
+    pinches off through the axis): a segment between two limit shapes, joined to no
+    other branch of embedded membranes by a fold. In w it runs to w = 0 without a fold
+    and embedded (benchmarks/trace_missed.py prints the branches)."""
+    from fenics_membrane import api, guesses, solve
+    from fenics_membrane.diagnostics import NECK_CLOSED
+    w, vhat = 4.0, 0.48
+    s = [t for t in scan(w, vhat, box=MISSED_BOXES[label])[0] if t["embedded"]]
+    assert len(s) == 1 and s[0]["necks"] == 3
+    s = s[0]
+    scene = Scene(reduced_volume=vhat, w=w, cells=CELLS, degree=DEGREE)
+    res = solve(scene, guesses.from_profile(s["profile"], s["length"], s["p0"], s["p_ext"], w))
+    assert res.converged and abs(res.p0 - s["p0"]) < 1e-4 * s["p0"]
+    R = scene.radius
+    for stop in (0.70, 0.40):
+        br = api.arclength(scene, "reduced_volume", vhat, stop, 0.005, res, comm=MPI.COMM_SELF,
+                           max_points=120, bounds=(0.40, 0.70))
+        assert not br.folds
+        pts = [p for p in br.points if p.converged and not p.self_intersecting]
+        end = pts[-1]
+        pinched = any("pinched off" in n for n in br.points[-1].notes)
+        assert pinched or min(n["r"] for n in end.necks) < NECK_CLOSED * R, stop
+        # and between, the necks are open: the branch is embedded all along
+        assert all(not p.crosses_axis for p in pts)
+    br = api.arclength(scene, "w", w, 0.0, 0.05, res, comm=MPI.COMM_SELF, max_points=120,
+                       bounds=(0.0, w + 4))
+    assert br.completed and not br.folds
+    assert all(p.converged and not (p.self_intersecting or p.crosses_axis) for p in br.points)

@@ -60,7 +60,10 @@ def main(argv=None):
     ap.add_argument("--hi", type=float, default=0.70)
     ap.add_argument("--ds", type=float, default=0.005)
     ap.add_argument("--max-points", type=int, default=120)
-    ap.add_argument("--w-sweep", action="store_true")
+    ap.add_argument("--w-sweep", action="store_true", help="and in w from --w to --w-to")
+    ap.add_argument("--w-to", type=float, default=0.0)
+    ap.add_argument("--at-w", type=float, default=None,
+                    help="first carry the solution in w to this value; the Vhat traces there")
     ap.add_argument("--no-vhat", action="store_true")
     a = ap.parse_args(argv)
     from fenics_membrane import Scene, guesses, solve
@@ -75,12 +78,20 @@ def main(argv=None):
         print(" FEM:", res.converged, describe(res, "reduced_volume"))
         if not res.converged:
             continue
+        at = scene
+        if a.at_w is not None:
+            br = trace(scene, res, "w", a.w, a.at_w, 0.05, tuple(sorted((a.w, a.at_w))),
+                       a.max_points)
+            if br is None or not br.completed:
+                continue
+            res, at = br.points[-1], scene.with_(w=a.at_w)
         if not a.no_vhat:
             for stop in (a.hi, a.lo):
-                trace(scene, res, "reduced_volume", a.reduced_volume, stop, a.ds, (a.lo, a.hi),
+                trace(at, res, "reduced_volume", a.reduced_volume, stop, a.ds, (a.lo, a.hi),
                       a.max_points)
         if a.w_sweep:
-            trace(scene, res, "w", a.w, 0.0, 0.05, (0.0, a.w + 4), a.max_points)
+            trace(scene, res, "w", a.w, a.w_to, 0.05, (min(0.0, a.w_to), max(a.w + 4, a.w_to)),
+                  a.max_points)
 
 
 if __name__ == "__main__":

@@ -406,11 +406,78 @@ def fold_starts(scene, results, window=None, comm=MPI.COMM_SELF):
     return out
 
 
-def _discover(scene, starts, max_solutions, per_start, comm, progress, found, eigenmodes=True):
+# The rotation pass (scenes with w > 0 and w given): discover's search (its starts, plain
+# Newton then deflation, without its own passes) at each of these multiples of the scene's
+# w; each embedded solution found there followed by pseudo-arclength in w (steps of
+# ROTATION_DS times that w, within [w / 2, ROTATION_REACH times that w]) and, where its
+# branch crosses the scene's w (directly or past folds), Newton there from the nearest
+# point. () or 0: no rotation pass.
+ROTATION_FACTORS = (2.0,)
+ROTATION_REACH = 2.0
+ROTATION_DS = 0.025
+ROTATION_MAX_POINTS = 80
+
+
+def crossings(br, name, value):
+    """The points of a Branch nearest each place where it crosses name = value (a point on
+    value counts), after its first point; in branch order."""
+    pts = [p for p in br.points if p.converged][1:]
+    out = []
+    for a, b in zip(pts, pts[1:]):
+        da, db = getattr(a, name) - value, getattr(b, name) - value
+        if da * db <= 0 and (da or db):
+            near = a if abs(da) <= abs(db) else b
+            if not out or out[-1] is not near:
+                out.append(near)
+    if pts and getattr(pts[-1], name) == value and (not out or out[-1] is not pts[-1]):
+        out.append(pts[-1])
+    return out
+
+
+def rotation_starts(scene, starts=None, factors=None, comm=MPI.COMM_SELF, share=(0, 1),
+                    per_start=4, max_solutions=40):
+    """(label, guess) pairs at the scene from scenes of faster rotation: discover's search
+    at w' = f w for each f of factors (None: ROTATION_FACTORS), from `starts` (None: the
+    generic ones at w'; share = (rank, size): this rank's share of them), and each embedded
+    solution found there continued in w toward the scene's w and away from it (past a fold
+    its branch comes back); where a branch crosses the scene's w, its point nearest there.
+    Rotation opens the necks of the bead chains (at w = 4, Vhat = 0.48 the crinkled
+    three-neck chains of p0 = 44.316 and 61.280 are one branch in w, folding at w = 15.21,
+    whose necks are 0.085 R at w = 8, where the rippled starts find it, against 0.055 R
+    at w = 4: benchmarks/trace_missed.py)."""
+    factors = ROTATION_FACTORS if factors is None else factors
+    w0 = scene.w
+    if not factors or not w0 > 0 or scene.angular_momentum is not None:
+        return []
+    out = []
+    for f in factors:
+        w1 = f * w0
+        other = scene.with_(w=w1)
+        mine = list(starts or default_guesses(other, generic=True))[share[0]::share[1]]
+        found = []
+        _discover(other, mine, max_solutions, per_start, comm, None, found, passes=False)
+        bounds = (0.5 * w0, ROTATION_REACH * w1)
+        for res in found:
+            if not res.converged or res.self_intersecting or res.crosses_axis:
+                continue
+            for stop in bounds:
+                try:
+                    br = api.arclength(other, "w", w1, stop, ROTATION_DS * w1, res, comm=comm,
+                                       max_points=ROTATION_MAX_POINTS, bounds=bounds)
+                except Exception:  # a branch that cannot start
+                    continue
+                for near in crossings(br, "w", w0):
+                    out.append((f"{res.klass} p0={res.p0:.6g} at w = {w1:g}, continued in w",
+                                near.guess()))
+    return out
+
+
+def _discover(scene, starts, max_solutions, per_start, comm, progress, found, eigenmodes=True,
+              passes=True, share=(0, 1)):
     """Deflation from each start in turn, deflating all found so far; then rounds from the
     unstable m = 0 eigenmodes of the new solutions, until a round finds nothing new; then
-    the fold pass (fold_starts) from every embedded solution, and rounds from what it
-    finds; found fills up."""
+    (with passes) the rotation pass (rotation_starts) and the fold pass (fold_starts) from
+    every embedded solution, each with rounds from what it finds; found fills up."""
     solver = ShapeSolver(scene, comm)
     engine = Deflation(solver)
 
@@ -421,7 +488,7 @@ def _discover(scene, starts, max_solutions, per_start, comm, progress, found, ei
         return True
 
     def rounds(new):
-        for _ in range(ROUNDS if eigenmodes else 0):
+        for _ in range(ROUNDS if eigenmodes and passes else 0):
             if not new or len(found) >= max_solutions:
                 break
             more = eigenmode_starts(solver, found[-new:])
@@ -430,6 +497,12 @@ def _discover(scene, starts, max_solutions, per_start, comm, progress, found, ei
 
     rounds(search(solver, engine, starts or default_guesses(scene, generic=True), per_start,
                   max_solutions - len(found), accept, plain=True))
+    if not passes:
+        return found
+    if ROTATION_FACTORS and len(found) < max_solutions:
+        more = rotation_starts(scene, starts, ROTATION_FACTORS, comm, share, per_start)
+        rounds(search(solver, engine, more, per_start, max_solutions - len(found), accept,
+                      "the rotation start", plain=True))
     if FOLD_WINDOW and len(found) < max_solutions:
         more = fold_starts(scene, list(found), FOLD_WINDOW, comm)
         rounds(search(solver, engine, more, per_start, max_solutions - len(found), accept,

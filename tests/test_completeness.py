@@ -12,6 +12,11 @@ starts, the bead chains and the waves of psi with their tensions, plain Newton t
 deflation from each, the eigenmode rounds and the fold pass. At rest a second box holds
 sand watches (p0 = 13.79, 16.41) that no start left here reaches: the fold pass
 (deflation.fold_starts) finds 13.79 from 16.41 through their fold at Vhat = 0.620.
+
+The crinkled three-neck chains at w = 4 (p0 = 44.316 and 61.280), which no start at w = 4
+reaches, are one branch in w (a fold at w = 15.21); the rotation pass
+(deflation.rotation_starts) reaches both from discover's starts at w = 8. In Vhat each is
+a segment without folds between two neck pinches (benchmarks/trace_missed.py).
 """
 
 import pathlib
@@ -48,6 +53,9 @@ def _check(w, vhat, monkeypatch, ripples):
     assert len(embedded) >= 2
     monkeypatch.setattr(deflation, "RIPPLES", ripples)
     monkeypatch.setattr(deflation, "SAND_WATCH", ())
+    # for time without the rotation pass (which none of these boxes needs; it is checked
+    # by test_rotation_pass_reaches_the_crinkled_chains)
+    monkeypatch.setattr(deflation, "ROTATION_FACTORS", ())
     found = deflation.discover(Scene(reduced_volume=vhat, w=w, cells=CELLS, degree=DEGREE),
                                comm=MPI.COMM_SELF)
     membranes = [r for r in found if not (r.self_intersecting or r.crosses_axis)]
@@ -112,3 +120,32 @@ def test_missed_chain_is_a_segment_between_pinches(label):
                        bounds=(0.0, w + 4))
     assert br.completed and not br.folds
     assert all(p.converged and not (p.self_intersecting or p.crosses_axis) for p in br.points)
+
+
+@pytest.mark.heavy
+def test_rotation_pass_reaches_the_crinkled_chains(monkeypatch):
+    """The rotation pass (deflation.rotation_starts) reaches the two crinkled chains that
+    discover's starts at w = 4 miss: the scan's solutions in MISSED_BOXES, solved in the
+    FEM from their scanned profiles on discover's mesh, are among the solutions Newton
+    finds at w = 4 from the pass's starts (generic starts at w = 8, the rippled ones cut
+    to the first 50 draws of the second set and no sand watches, as above; each solution
+    found there continued in w back to 4)."""
+    from fenics_membrane.solver import ShapeSolver
+    w, vhat = 4.0, 0.48
+    scanned = [s for box in MISSED_BOXES.values() for s in scan(w, vhat, box=box)[0]
+               if s["embedded"]]
+    assert len(scanned) == 2
+    monkeypatch.setattr(deflation, "RIPPLES", tuple((50,) + r[1:] for r in deflation.RIPPLES[1:]))
+    monkeypatch.setattr(deflation, "SAND_WATCH", ())
+    scene = Scene(reduced_volume=vhat, w=w, cells=CELLS, degree=DEGREE)
+    starts = deflation.rotation_starts(scene)
+    solver = ShapeSolver(scene, MPI.COMM_SELF)
+    found = []
+    deflation.search(solver, deflation.Deflation(solver), starts, 4, 40,
+                     lambda res, X, label: found.append(res) or True, plain=True)
+    membranes = [r for r in found if not (r.self_intersecting or r.crosses_axis)]
+    rows = match(scanned, membranes, w, vhat, CELLS, DEGREE)
+    assert all(ref.converged for _, ref, _ in rows)
+    assert [s["p0"] for s, _, hit in rows if hit is None] == []
+    for r in found:
+        assert deflation.valid(r, Scene(reduced_volume=vhat, w=w))

@@ -9,6 +9,7 @@ to RTOL relative and in its number of necks (both on the same mesh).
 
     PYTHONPATH=. python3 benchmarks/completeness.py --w 4 --reduced-volume 0.48 [--refine 2]
         [--cells 256 --degree 2] [--scan-cache FILE] [--fold-window 0.05]
+        [--rotation-factors 2 | none]
 
 prints the scan's counts (embedded / self-intersecting / crossing the axis), discover's
 (embedded, CPU seconds), and one line per scanned embedded solution: found or missed.
@@ -51,9 +52,22 @@ def main(argv=None):
     p.add_argument("--fold-window", type=float, default=None,
                    help="discover's fold pass: the Vhat window (default deflation.FOLD_WINDOW; "
                         "0: none, discover as before it)")
+    p.add_argument("--rotation-factors", default=None,
+                   help="discover's rotation pass: comma-separated multiples of w (default "
+                        "deflation.ROTATION_FACTORS; 'none': no rotation pass)")
     args = p.parse_args(argv)
     if args.fold_window is not None and not 0 <= args.fold_window < 1:
         p.error(f"--fold-window must be in [0, 1), got {args.fold_window!r}")
+    rotation = None
+    if args.rotation_factors is not None:
+        try:
+            rotation = () if args.rotation_factors.strip().lower() == "none" else \
+                tuple(float(f) for f in args.rotation_factors.split(","))
+        except ValueError:
+            rotation = (0.0,)
+        if any(not f > 1 for f in rotation):
+            p.error(f"--rotation-factors must be numbers above 1 or 'none', got "
+                    f"{args.rotation_factors!r}")
     sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent.parent))
     from mpi4py import MPI
 
@@ -75,6 +89,8 @@ def main(argv=None):
                   degree=args.degree)
     if args.fold_window is not None:
         deflation.FOLD_WINDOW = args.fold_window
+    if args.rotation_factors is not None:
+        deflation.ROTATION_FACTORS = rotation
     t0 = time.process_time()
     found = deflation.discover(scene, max_solutions=args.max_solutions, comm=MPI.COMM_SELF)
     cpu = time.process_time() - t0

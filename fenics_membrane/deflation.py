@@ -220,10 +220,14 @@ def _spread(scene, starts, max_solutions, per_start, comm, progress, found):
     faster than on two: discover at Vhat = 0.85, w = 4 took 64 s on 2 ranks against 9 s
     serial), then the solutions are gathered in the order of the starts and those
     found on two ranks are kept once (same_solution)."""
+    given = starts
     starts = list(starts or default_guesses(scene, generic=True))
     mine = [starts[i] for i in range(comm.rank, len(starts), comm.size)]
+    # the rotation pass: this rank's share of the starts given, or of the generic ones at
+    # the faster rotation (as serially)
     _discover(scene, mine, max_solutions, per_start, MPI.COMM_SELF,
-              progress if comm.rank == 0 else None, found)
+              progress if comm.rank == 0 else None, found, share=(comm.rank, comm.size),
+              rotation_from=given)
     index = {}
     for i, (name, _) in enumerate(starts):
         index.setdefault(name, i)
@@ -475,11 +479,14 @@ def rotation_starts(scene, starts=None, factors=None, comm=MPI.COMM_SELF, share=
 
 
 def _discover(scene, starts, max_solutions, per_start, comm, progress, found, eigenmodes=True,
-              passes=True, share=(0, 1)):
+              passes=True, share=(0, 1), rotation_from=None):
     """Deflation from each start in turn, deflating all found so far; then rounds from the
     unstable m = 0 eigenmodes of the new solutions, until a round finds nothing new; then
     (with passes) the rotation pass (rotation_starts) and the fold pass (fold_starts) from
-    every embedded solution, each with rounds from what it finds; found fills up."""
+    every embedded solution, each with rounds from what it finds; found fills up.
+    share and rotation_from, on several ranks (_spread): this rank's (rank, size) and the
+    starts discover was given (None: the generic ones), which the rotation pass shares out
+    at its faster rotation as the starts are shared out here."""
     solver = ShapeSolver(scene, comm)
     engine = Deflation(solver)
 
@@ -502,7 +509,8 @@ def _discover(scene, starts, max_solutions, per_start, comm, progress, found, ei
     if not passes:
         return found
     if ROTATION_FACTORS and len(found) < max_solutions:
-        more = rotation_starts(scene, starts, ROTATION_FACTORS, comm, share, per_start)
+        more = rotation_starts(scene, starts if share == (0, 1) else rotation_from,
+                               ROTATION_FACTORS, comm, share, per_start)
         rounds(search(solver, engine, more, per_start, max_solutions - len(found), accept,
                       "the rotation start", plain=True))
     if FOLD_WINDOW and len(found) < max_solutions:

@@ -55,6 +55,9 @@ def main(argv=None):
     p.add_argument("--rotation-factors", default=None,
                    help="discover's rotation pass: comma-separated multiples of w (default "
                         "deflation.ROTATION_FACTORS; 'none': no rotation pass)")
+    p.add_argument("--pass-self-intersecting", action="store_true",
+                   help="the fold and rotation passes follow self-intersecting solutions too "
+                        "(deflation.PASS_SELF_INTERSECTING)")
     args = p.parse_args(argv)
     if args.fold_window is not None and not 0 <= args.fold_window < 1:
         p.error(f"--fold-window must be in [0, 1), got {args.fold_window!r}")
@@ -91,6 +94,8 @@ def main(argv=None):
         deflation.FOLD_WINDOW = args.fold_window
     if args.rotation_factors is not None:
         deflation.ROTATION_FACTORS = rotation
+    if args.pass_self_intersecting:
+        deflation.PASS_SELF_INTERSECTING = True
     t0 = time.process_time()
     found = deflation.discover(scene, max_solutions=args.max_solutions, comm=MPI.COMM_SELF)
     cpu = time.process_time() - t0

@@ -374,6 +374,19 @@ ROUNDS = 3
 FOLD_WINDOW = 0.05
 FOLD_STEPS = 8
 FOLD_MAX_POINTS = 60
+# the passes follow the self-intersecting solutions too (not only the embedded ones)
+PASS_SELF_INTERSECTING = False
+
+
+def followed(res):
+    """Whether the fold and rotation passes follow res: converged and embedded, or (with
+    PASS_SELF_INTERSECTING) converged and only self-intersecting: through a neck pinch a
+    branch of self-intersecting shapes runs on into embedded ones (at w = 9, Vhat = 0.48
+    the branch of the scan's p0 = 31.704 does so at Vhat = 0.382: benchmarks/
+    missed_branch.py, trace)."""
+    if not res.converged or res.crosses_axis:
+        return False
+    return PASS_SELF_INTERSECTING or not res.self_intersecting
 
 
 def fold_starts(scene, results, window=None, comm=MPI.COMM_SELF):
@@ -391,7 +404,7 @@ def fold_starts(scene, results, window=None, comm=MPI.COMM_SELF):
     lo, hi = max(v0 - window, 1e-3), min(v0 + window, 1 - 1e-3)
     out = []
     for res in results:
-        if not res.converged or res.self_intersecting or res.crosses_axis:
+        if not followed(res):
             continue
         for stop in (hi, lo):
             try:
@@ -464,7 +477,7 @@ def rotation_starts(scene, starts=None, factors=None, comm=MPI.COMM_SELF, share=
         _discover(other, mine, max_solutions, per_start, comm, None, found, passes=False)
         bounds = (0.5 * w0, ROTATION_REACH * w1)
         for res in found:
-            if not res.converged or res.self_intersecting or res.crosses_axis:
+            if not followed(res):
                 continue
             for stop in bounds:
                 try:

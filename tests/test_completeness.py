@@ -149,3 +149,56 @@ def test_rotation_pass_reaches_the_crinkled_chains(monkeypatch):
     assert [s["p0"] for s, _, hit in rows if hit is None] == []
     for r in found:
         assert deflation.valid(r, Scene(reduced_volume=vhat, w=w))
+
+
+# The two-neck-pair chain discover misses at w = 4, Vhat = 0.48 (the README's p0 = 31.704,
+# necks of 0.002 R; on discover's mesh its image is p0 = 31.961): a box of the scan.
+NECK_PAIR_BOX = {"kappa0": (-2.6, -1.4, 7), "p0": (31.0, 32.4, 7), "p_ext": (-148.0, -143.0, 7)}
+
+
+def test_rotation_pass_reaches_the_neck_pair_chain_only_from_its_point_at_8():
+    """Why the rotation pass misses the scan's p0 = 31.704 (issue 15) while its return leg
+    would reach it. The scanned solution, solved in the FEM from its profile on discover's
+    mesh (the reference) and followed in w by pseudo-arclength, opens its necks to at most
+    0.13 R, at a fold between w = 9.5 and 10.5 (not at w = 8 or 12: the branch never
+    reaches w = 12), and crosses the pass's w' = 8 before it. From that crossing as the one
+    start at w' (rotation_starts' own search and continuation back in w), Newton at w = 4
+    lands on the reference: only the basin at w' is missing. The shape at w' = 8 lies
+    outside the box of discover's rippled starts: |a_2| of its tangent angle's sine series
+    (psi - pi t = sum_k a_k sin 2 k pi t) exceeds every RIPPLES amplitude."""
+    import numpy as np
+
+    from fenics_membrane import api, guesses, solve
+    from fenics_membrane.solver import ShapeSolver
+    w, vhat = 4.0, 0.48
+    # the scan's Newton leaves the box too (to p0 = 24.526): the one near 31.704
+    s = [t for t in scan(w, vhat, box=NECK_PAIR_BOX)[0]
+         if t["embedded"] and abs(t["p0"] - 31.704) < 1e-2]
+    assert len(s) == 1 and s[0]["necks"] == 3
+    s = s[0]
+    scene = Scene(reduced_volume=vhat, w=w, cells=CELLS, degree=DEGREE)
+    ref = solve(scene, guesses.from_profile(s["profile"], s["length"], s["p0"], s["p_ext"], w))
+    assert ref.converged and abs(ref.p0 - s["p0"]) < 0.02 * s["p0"]
+    R = scene.radius
+    br = api.arclength(scene, "w", w, 20.0, 0.05, ref, comm=MPI.COMM_SELF, max_points=120,
+                       bounds=(2.0, 20.0))
+    located = [f for f in br.folds if f.get("located")]
+    assert located and 9.5 < located[0]["w"] < 10.5
+    pts = [p for p in br.points if p.converged]
+    assert max(p.w for p in pts) < 12.0
+    assert max(min(n["r"] for n in p.necks) for p in pts) < 0.13 * R
+    at8 = deflation.crossings(br, "w", 8.0)
+    assert at8 and at8[0].w < located[0]["w"]
+    g = at8[0].guess()
+    tt = np.linspace(0, 1, 4001)
+    dev = np.interp(tt, g["t"], g["psi"]) - np.pi * tt
+    a2 = 2 * np.trapz(dev * np.sin(4 * np.pi * tt), tt)
+    assert abs(a2) > max(r[2] for r in deflation.RIPPLES)
+    starts = deflation.rotation_starts(scene, starts=[("the branch at w = 8", g)])
+    assert starts
+    solver = ShapeSolver(scene, MPI.COMM_SELF)
+    found = []
+    deflation.search(solver, deflation.Deflation(solver), starts, 1, 4,
+                     lambda res, X, label: found.append(res) or True, plain=True)
+    assert any(abs(r.p0 - ref.p0) <= 1e-6 * ref.p0 and len(r.necks) == len(ref.necks)
+               for r in found)

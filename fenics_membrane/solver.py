@@ -947,13 +947,14 @@ class ShapeSolver:
         """Newton from the current state. Returns (converged, reason, iterations, seconds)."""
         if self.serial and self.ranks_comm.rank > 0:
             return self._share()  # rank 0 solves (see SERIAL_BELOW)
-        self._get_into(self.X)
-        if self._scaled_atol:
-            atol, self._floor = self.residual_tolerances()
-            self.snes.setTolerances(atol=atol)
-        self.comm.Barrier()
         t0 = time.perf_counter()
         try:
+            self._get_into(self.X)
+            if self._scaled_atol:
+                atol, self._floor = self.residual_tolerances()
+                self.snes.setTolerances(atol=atol)
+            self.comm.Barrier()
+            t0 = time.perf_counter()
             self.snes.solve(None, self.X)
         except BaseException as e:
             if self.serial:  # the waiting ranks raise too (_share)
@@ -977,9 +978,11 @@ class ShapeSolver:
         rank 0's solve raised, and so do the others."""
         comm = self.ranks_comm
         buf = np.empty(self.n_global + 3)
-        if comm.rank == 0:
+        if comm.rank == 0 and failed:
+            buf[:] = math.nan  # (the state may be locked by the failed solve)
+        elif comm.rank == 0:
             buf[:-3] = self.X.getArray(readonly=True)
-            buf[-3:] = (math.nan if failed else reason, its, seconds)
+            buf[-3:] = (reason, its, seconds)
         req = comm.Ibcast(buf, root=0)
         if comm.rank == 0:
             # rank 0 goes on at once; the broadcast completes while it computes on (the

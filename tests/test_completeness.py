@@ -192,7 +192,8 @@ def test_rotation_pass_reaches_the_neck_pair_chain_only_from_its_point_at_8():
     g = at8[0].guess()
     tt = np.linspace(0, 1, 4001)
     dev = np.interp(tt, g["t"], g["psi"]) - np.pi * tt
-    a2 = 2 * np.trapz(dev * np.sin(4 * np.pi * tt), tt)
+    trapz = getattr(np, "trapezoid", None) or np.trapz  # numpy 2 deprecates trapz (1.24 lacks trapezoid)
+    a2 = 2 * trapz(dev * np.sin(4 * np.pi * tt), tt)
     assert abs(a2) > max(r[2] for r in deflation.RIPPLES)
     starts = deflation.rotation_starts(scene, starts=[("the branch at w = 8", g)])
     assert starts

@@ -208,7 +208,8 @@ def discover(scene: Scene, starts=None, max_solutions=40, per_start=4, comm=MPI.
     found = []
     try:
         if comm.size == 1:
-            return _discover(scene, starts, max_solutions, per_start, comm, progress, found)
+            return _discover(scene, starts, max_solutions, per_start, comm, progress, found,
+                             rotation_from=starts)
         return _spread(scene, starts, max_solutions, per_start, comm, progress, found)
     except KeyboardInterrupt:
         raise Interrupted(found) from None
@@ -404,25 +405,28 @@ def fold_starts(scene, results, window=None, comm=MPI.COMM_SELF):
     lo, hi = max(v0 - window, 1e-3), min(v0 + window, 1 - 1e-3)
     out = []
     for res in results:
-        if not followed(res):
-            continue
-        for stop in (hi, lo):
-            try:
-                br = api.arclength(scene, "reduced_volume", v0, stop, window / FOLD_STEPS, res,
-                                   comm=comm, max_points=FOLD_MAX_POINTS, bounds=(lo, hi))
-            except Exception:  # a branch that cannot start (InputError, a failed solve)
-                continue
+        for br in _branches(scene, res, "reduced_volume", (hi, lo), window / FOLD_STEPS,
+                            FOLD_MAX_POINTS, (lo, hi), comm):
             located = [f["index"] for f in br.folds if f.get("located")]
-            if not located:
-                continue
-            pts = [p for p in br.points[located[0]:] if p.converged]
-            for a, b in zip(pts, pts[1:]):
-                da, db = a.reduced_volume - v0, b.reduced_volume - v0
-                if da * db <= 0 and (da or db):
-                    near = a if abs(da) <= abs(db) else b
-                    out.append((f"{res.klass} p0={res.p0:.6g} through its fold at Vhat = "
-                                f"{br.folds[0]['reduced_volume']:.6g}", near.guess()))
+            if located:
+                out += [(f"{res.klass} p0={res.p0:.6g} through its fold at Vhat = "
+                         f"{br.folds[0]['reduced_volume']:.6g}", near.guess())
+                        for near in crossings(br, "reduced_volume", v0, after=located[0])]
     return out
+
+
+def _branches(scene, res, name, stops, ds, max_points, bounds, comm):
+    """The branches of res in the scene parameter `name` (pseudo-arclength from the scene's
+    value toward each of stops, within bounds) that could start; none if the passes do not
+    follow res (followed)."""
+    if not followed(res):
+        return
+    for stop in stops:
+        try:
+            yield api.arclength(scene, name, getattr(scene, name), stop, ds, res, comm=comm,
+                                max_points=max_points, bounds=bounds)
+        except Exception:  # a branch that cannot start (InputError, a failed solve)
+            continue
 
 
 # The rotation pass (scenes with w > 0 and w given): discover's search (its starts, plain
@@ -437,10 +441,10 @@ ROTATION_DS = 0.025
 ROTATION_MAX_POINTS = 80
 
 
-def crossings(br, name, value):
+def crossings(br, name, value, after=1):
     """The points of a Branch nearest each place where it crosses name = value (a point on
-    value counts), after its first point; in branch order."""
-    pts = [p for p in br.points if p.converged][1:]
+    value counts), from its point `after` on; in branch order."""
+    pts = [p for p in br.points[after:] if p.converged]
     out = []
     for a, b in zip(pts, pts[1:]):
         da, db = getattr(a, name) - value, getattr(b, name) - value
@@ -477,17 +481,10 @@ def rotation_starts(scene, starts=None, factors=None, comm=MPI.COMM_SELF, share=
         _discover(other, mine, max_solutions, per_start, comm, None, found, passes=False)
         bounds = (0.5 * w0, ROTATION_REACH * w1)
         for res in found:
-            if not followed(res):
-                continue
-            for stop in bounds:
-                try:
-                    br = api.arclength(other, "w", w1, stop, ROTATION_DS * w1, res, comm=comm,
-                                       max_points=ROTATION_MAX_POINTS, bounds=bounds)
-                except Exception:  # a branch that cannot start
-                    continue
-                for near in crossings(br, "w", w0):
-                    out.append((f"{res.klass} p0={res.p0:.6g} at w = {w1:g}, continued in w",
-                                near.guess()))
+            for br in _branches(other, res, "w", bounds, ROTATION_DS * w1,
+                                ROTATION_MAX_POINTS, bounds, comm):
+                out += [(f"{res.klass} p0={res.p0:.6g} at w = {w1:g}, continued in w",
+                         near.guess()) for near in crossings(br, "w", w0)]
     return out
 
 
@@ -497,9 +494,9 @@ def _discover(scene, starts, max_solutions, per_start, comm, progress, found, ei
     unstable m = 0 eigenmodes of the new solutions, until a round finds nothing new; then
     (with passes) the rotation pass (rotation_starts) and the fold pass (fold_starts) from
     every embedded solution, each with rounds from what it finds; found fills up.
-    share and rotation_from, on several ranks (_spread): this rank's (rank, size) and the
-    starts discover was given (None: the generic ones), which the rotation pass shares out
-    at its faster rotation as the starts are shared out here."""
+    rotation_from: the starts discover was given (None: the generic ones), which the
+    rotation pass takes at its faster rotation; share: on several ranks (_spread), this
+    rank's (rank, size), by which it shares them out as the starts are shared out here."""
     solver = ShapeSolver(scene, comm)
     engine = Deflation(solver)
 
@@ -522,8 +519,7 @@ def _discover(scene, starts, max_solutions, per_start, comm, progress, found, ei
     if not passes:
         return found
     if ROTATION_FACTORS and len(found) < max_solutions:
-        more = rotation_starts(scene, starts if share == (0, 1) else rotation_from,
-                               ROTATION_FACTORS, comm, share, per_start)
+        more = rotation_starts(scene, rotation_from, ROTATION_FACTORS, comm, share, per_start)
         rounds(search(solver, engine, more, per_start, max_solutions - len(found), accept,
                       "the rotation start", plain=True))
     if FOLD_WINDOW and len(found) < max_solutions:

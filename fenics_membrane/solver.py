@@ -123,8 +123,9 @@ STEP_RTOL = 1e-7
 # rank alone (MPI_COMM_SELF), and its Newton solve runs on rank 0 while the other ranks
 # wait without spinning; they take rank 0's answer in one broadcast. All else (the
 # diagnostics, stability, continuation's own corrector) each rank computes from that same
-# state. Measured side by side (benchmarks/ranks.py, P2, two ranks over one): sharing the
-# mesh 1.085 at 256 cells (1543 unknowns), 1.015 at 512, 0.95 at 1024, 0.85 at 4096.
+# state. Measured side by side (benchmarks/ranks.py, P2, two ranks over one, on a calm
+# host): sharing the mesh 1.05 at 256 cells (1543 unknowns), 0.97 .. 1.02 at 512, 0.92 at
+# 768, 0.91 .. 0.95 at 1024, 0.83 .. 0.86 at 4096; serial 1.00 .. 1.03 (README).
 # -membrane_serial_below N sets the crossover (0: always share the mesh).
 SERIAL_BELOW = 4000
 # how long a waiting rank sleeps between its tests of the broadcast (rank 0 does not wait
@@ -947,7 +948,6 @@ class ShapeSolver:
         """Newton from the current state. Returns (converged, reason, iterations, seconds)."""
         if self.serial and self.ranks_comm.rank > 0:
             return self._share()  # rank 0 solves (see SERIAL_BELOW)
-        t0 = time.perf_counter()
         try:
             self._get_into(self.X)
             if self._scaled_atol:

@@ -42,8 +42,7 @@ def _identical(a, b):
             and all(np.array_equal(a.profile[k], b.profile[k]) for k in FIELDS))
 
 
-def _same_on_every_rank(res):
-    mine = (res.p0, res.p_ext, res.newton_iterations, res.reason, res.converged)
+def _same_on_every_rank(mine):
     return all(t == mine for t in MPI.COMM_WORLD.allgather(mine))
 
 
@@ -61,7 +60,8 @@ def test_small_solve_is_one_ranks_solve(crossover, scene, guess):
     ser = solve(scene, guess, comm=MPI.COMM_SELF)
     assert_collective(par.serial and par.ranks == 2 and not ser.serial and ser.ranks == 1)
     assert_collective(_identical(par, ser), msg=f"{par.summary()} vs {ser.summary()}")
-    assert_collective(_same_on_every_rank(par))
+    assert_collective(_same_on_every_rank(
+        (par.p0, par.p_ext, par.newton_iterations, par.reason, par.converged)))
 
 
 def test_the_crossover_is_the_number_of_unknowns(crossover):
@@ -121,9 +121,5 @@ def test_a_failing_serial_solve_raises_on_every_rank(crossover):
     s = ShapeSolver(sc, MPI.COMM_WORLD)
     s.set_guess(initial_guess(sc, "oblate"))
     ok = s.solve()[0]
-    assert_collective(ok and _same_on_every_rank_scalars(s))
+    assert_collective(ok and _same_on_every_rank((s.reals["p0"], s.reals["p_ext"])))
 
-
-def _same_on_every_rank_scalars(s):
-    mine = (s.reals["p0"], s.reals["p_ext"])
-    return all(t == mine for t in MPI.COMM_WORLD.allgather(mine))

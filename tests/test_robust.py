@@ -299,8 +299,16 @@ def _interrupt(args, after=1.0, launcher=()):
     return p.returncode, [e for e in err.splitlines() if e.startswith("fenics-membrane")]
 
 
+# Under mpirun the save is intermittent on this machine: 2 to 3 runs in 4 end with mpirun's
+# kill before any rank saves (stdout stops mid-solve, nothing on stderr), at 0eeaf30 as at
+# main; the cause is not found (README, exit statuses). Reported as xfail, not as a pass.
+MPIRUN_FLAKY = pytest.mark.xfail(strict=False, reason="under mpirun the ranks are sometimes "
+                                 "killed before they save (intermittent, cause not found)")
+
+
 @pytest.mark.parametrize("method, launcher", [("natural", ()), ("arclength", ()),
-                                              ("natural", MPIRUN)])
+                                              pytest.param("natural", MPIRUN,
+                                                           marks=MPIRUN_FLAKY)])
 def test_ctrl_c_saves_the_converged_points(tmp_path, method, launcher):
     """SIGINT to a real branch run: exit 130, one line, the converged points on disk.
     Under mpirun (which passes Ctrl-C on to its ranks as SIGTERM, and kills them 1 s

@@ -1123,6 +1123,23 @@ def _interrupt(signum, frame):
         interrupt.pending = True
         raise KeyboardInterrupt
     _PENDING[0] = True
+    _drop_terminal_stdout()
+
+
+def _drop_terminal_stdout():
+    """Under mpirun a rank's stdout is a pseudo-terminal that mpirun stops reading once it
+    passes on Ctrl-C: the rank's next write (a -snes_monitor line) then blocks until the
+    kill, short of the point where it would save (measured: Open MPI 4 with -snes_monitor,
+    3 runs in 8 saved nothing, each stuck in write(1)). So from the first signal on, a
+    terminal stdout goes to /dev/null; a file or a pipe is kept (stderr, where the run
+    says it was interrupted, is a pipe under mpirun, and is read to the end)."""
+    if not os.isatty(1):  # (no flush first: that write could block too)
+        return
+    null = os.open(os.devnull, os.O_WRONLY)
+    try:
+        os.dup2(null, 1)
+    finally:
+        os.close(null)
 
 
 def _stop_here(comm):

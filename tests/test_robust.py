@@ -299,32 +299,27 @@ def _interrupt(args, after=1.0, launcher=()):
     return p.returncode, [e for e in err.splitlines() if e.startswith("fenics-membrane")]
 
 
-# Under mpirun the save is intermittent on this machine: 2 to 3 runs in 4 end with mpirun's
-# kill before any rank saves (stdout stops mid-solve, nothing on stderr), at 0eeaf30 as at
-# main; the cause is not found (README, exit statuses). Reported as xfail, not as a pass.
-MPIRUN_FLAKY = pytest.mark.xfail(strict=False, reason="under mpirun the ranks are sometimes "
-                                 "killed before they save (intermittent, cause not found)")
-
-
 @pytest.mark.parametrize("method, launcher", [("natural", ()), ("arclength", ()),
-                                              pytest.param("natural", MPIRUN,
-                                                           marks=MPIRUN_FLAKY)])
+                                              ("natural", MPIRUN)])
 def test_ctrl_c_saves_the_converged_points(tmp_path, method, launcher):
     """SIGINT to a real branch run: exit 130, one line, the converged points on disk.
     Under mpirun (which passes Ctrl-C on to its ranks as SIGTERM, and kills them 1 s
-    later) the ranks stop together at the next point and save; mpirun exits with 1."""
+    later) the ranks stop together at the next point and save; mpirun exits with 1. The
+    run has -snes_monitor on: mpirun stops reading the ranks' terminal stdout once it
+    passes the signal on, and a rank still writing to it would never reach its save
+    (cli._drop_terminal_stdout). Open MPI 5 (Debian 13) stops forwarding stderr too, so
+    there the save is asserted and the one line is not."""
     if launcher and not shutil.which("mpirun"):
         pytest.skip("no mpirun")
-    if launcher and _open_mpi_major() >= 5:
-        pytest.skip("Open MPI 5 (Debian 13) ends the ranks on Ctrl-C before they reach "
-                    "a point where they can save: NOT tested there (README, exit statuses)")
+    quiet_mpirun = bool(launcher) and _open_mpi_major() >= 5
     path = tmp_path / "b.json"
     path.write_text("{}")  # an earlier file: an interrupted branch goes beside it
     code, err = _interrupt(["branch", "--from", 0.95, "--to", 0.5, "--step", 1e-5,
                             "--cells", 32, "--method", method, "--max-points", "100000",
                             "--json", str(path), "--quiet"], launcher=launcher)
     assert code == (1 if launcher else 130), err
-    assert len(err) == 1 and err[0].startswith("fenics-membrane: interrupted:"), err
+    if not (quiet_mpirun and err == []):
+        assert len(err) == 1 and err[0].startswith("fenics-membrane: interrupted:"), err
     assert path.read_text() == "{}"
     d = json.loads((tmp_path / "b.not-converged.json").read_text())
     assert not d["completed"] and len(d["points"]) >= 2 and all(p["converged"] for p in d["points"])

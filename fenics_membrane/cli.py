@@ -486,6 +486,10 @@ def _finite(args, dest, flag=None):
 def _validate(args, comm):
     """What can be checked before any solve, with the flag's own name in the message."""
     _refuse_unused(args)
+    for dest in ("json", "csv", "out", "plot", "start", "file"):
+        if getattr(args, dest, None) == "":  # an unset shell variable: not "no output"
+            raise InputError(f"--{dest} wants a file name, got ''" if dest != "file"
+                             else "FILE wants a file name, got ''")
     for dest in ("guess_amplitude", "step", "start_value", "stop_value"):
         flag = {"start_value": "--from", "stop_value": "--to"}.get(dest)
         _finite(args, dest, flag)
@@ -607,7 +611,13 @@ def run(argv):
         if petsc:
             opts.insertString(" ".join(petsc))
             _check_petsc(petsc)
-        return _run(args, comm)
+        try:
+            return _run(args, comm)
+        except PETSc.Error as e:  # options PETSc takes, that this solver cannot run with
+            if not petsc or comm.size > 1:  # (several ranks: main ends them all)
+                raise
+            raise InputError(f"PETSc options {' '.join(petsc)}: the solve failed with them "
+                             f"({_one_line(e)})") from None
     finally:
         for key in set(opts.getAll()) - before:
             opts.delValue(key)
@@ -1025,6 +1035,16 @@ def _post(args, api, comm):
     converged = [p for p in points if p.converged]
     if not converged:
         raise InputError(f"{args.file} holds no converged solution")
+    for p in converged:  # what the figures and files draw: a hand-edited file may lack it
+        try:
+            n = {np.asarray(p.profile[k], dtype=float).shape for k in ("s", "r", "z", "psi",
+                                                                         "kappa")}
+        except (KeyError, TypeError, ValueError) as e:
+            raise InputError(f"{args.file}: a point's profile is incomplete or not numbers "
+                             f"({type(e).__name__}: {e})") from None
+        if len(n) != 1 or len(n.pop()) != 1:
+            raise InputError(f"{args.file}: a point's profile needs s, r, z, psi, kappa of "
+                             f"one length")
     written = []
     if args.command == "export":
         from . import paraview
@@ -1073,6 +1093,16 @@ def _post(args, api, comm):
     return 0
 
 
+def _one_line(e):
+    """An exception's message on one line: a PETSc error's is its code and last line
+    (the reason; the lines between are PETSc's call stack)."""
+    lines = [re.sub(r"^\[\d+\]\s*", "", x).strip() for x in str(e).splitlines()]
+    lines = [x for x in lines if x]
+    if len(lines) <= 1:
+        return lines[0] if lines else ""
+    return f"{lines[0]}: {lines[-1]}"
+
+
 def _title(res, varying):
     parts = [("reduced_volume", r"$\hat V$ = %.3g"), ("w", "w = %.3g"), ("c_kappa", r"$c_\kappa$ = %g")]
     return ", ".join(fmt % getattr(res, k) for k, fmt in parts if k != varying)
@@ -1097,8 +1127,9 @@ def main(argv=None):
             raise
         where = f" on rank {comm.rank}" if comm.size > 1 else ""
         if comm.rank == 0 or comm.size > 1:
-            print(f"fenics-membrane: internal error{where}: {type(e).__name__}: {e} "
-                  "(set FENICS_MEMBRANE_DEBUG=1 for a traceback)", file=sys.stderr)
+            print(f"fenics-membrane: internal error{where}: {type(e).__name__}: "
+                  f"{_one_line(e)} (set FENICS_MEMBRANE_DEBUG=1 for a traceback)",
+                  file=sys.stderr)
         if comm.size > 1:  # the other ranks may wait in a collective: end them
             sys.stderr.flush()
             comm.Abort(1)

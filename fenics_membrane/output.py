@@ -36,6 +36,10 @@ def why_not_writable(path):
         return f"cannot write {path}: no folder {folder}"
     if not os.access(folder, os.W_OK | os.X_OK):
         return f"cannot write {path}: the folder {folder} is not writable"
+    try:  # what staged does first (access() says yes to root on /proc, /sys and the like)
+        os.rmdir(tempfile.mkdtemp(prefix=".fenics-membrane-", dir=folder))
+    except OSError as e:
+        return f"cannot write {path}: the folder {folder} is not writable ({e.strerror})"
     if os.path.exists(path) and not os.path.isfile(path) and not (vtx and os.path.isdir(path)):
         # a device (/dev/null), fifo or socket: renaming onto it would replace it
         return f"cannot write {path}: not a regular file"

@@ -354,19 +354,27 @@ def load(path: str) -> "Result | Branch":
         if not (isinstance(schema, int) and 1 <= schema <= SCHEMA):
             raise InputError(f"cannot read {path}: schema {schema!r} is newer than this "
                              f"version of fenics-membrane reads (up to {SCHEMA}); upgrade")
-        d.pop("kind", None)
+        kind = d.pop("kind", None)
+        if kind in ("sweep", "phase", "diagram", "solutions"):  # this project's other files
+            raise InputError(f"cannot read {path}: it holds a {kind} JSON, not a solve or "
+                             f"branch")
         if "points" in d:
             d = dict(d)
             return Branch(parameter=d.pop("parameter"), completed=d.pop("completed"),
                           points=[Result.from_dict(p) for p in d.pop("points")],
                           folds=d.pop("folds", []), extra=d)
         return Result.from_dict(d)
+    except InputError:  # a ValueError, already saying which file
+        raise
     except KeyError as e:
         raise InputError(f"cannot read {path}: not a solve or branch JSON (no {e})") from None
     except TypeError as e:
         raise InputError(f"cannot read {path}: not a solve or branch JSON ({e})") from None
     except (OSError, ValueError) as e:
         raise InputError(f"cannot read {path}: {e}") from None
+    except RecursionError:  # nested too deep for json
+        raise InputError(f"cannot read {path}: not a solve or branch JSON (nested too "
+                         f"deep)") from None
 
 
 def load_start(path: str) -> "Result":

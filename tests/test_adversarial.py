@@ -1,0 +1,177 @@
+"""An adversarial pass on the CLI's promises (README "Exit status"): bad input is one line
+on stderr and exit 2, before any solve, and nothing is written; never an internal error,
+a traceback, or a silently missing output.
+
+Each case here failed before its fix (the fix named in its docstring). The CLI runs
+in-process (fenics_membrane.cli.main), as in tests/test_robust.py.
+"""
+
+import json
+import os
+
+import pytest
+from mpi4py import MPI
+
+from fenics_membrane import Scene, api, cli, solve
+
+
+def main(capsys, *args):
+    """Run the CLI in-process: (exit status, stdout, stderr lines)."""
+    code = cli.main([str(a) for a in args])
+    out, err = capsys.readouterr()
+    return code, out, err.splitlines()
+
+
+def one_line(code, err, *words):
+    assert code == 2, err
+    assert len(err) == 1 and err[0].startswith("fenics-membrane: error: "), err
+    assert all(w in err[0] for w in words), err
+
+
+@pytest.fixture(scope="module")
+def good(tmp_path_factory):
+    """A converged solve (P2/16 at Vhat = 0.8), saved, as a dict."""
+    path = tmp_path_factory.mktemp("good") / "good.json"
+    res = solve(Scene(reduced_volume=0.8, cells=16), comm=MPI.COMM_SELF)
+    assert res.converged
+    api.save_json(res, str(path), MPI.COMM_SELF)
+    return json.loads(path.read_text())
+
+
+def _edited(good, **change):
+    d = dict(good, **change)
+    return {k: v for k, v in d.items() if v is not _DROP}
+
+
+_DROP = object()
+
+
+@pytest.mark.parametrize("change, words", [
+    ({"profile": _DROP}, "profile is incomplete"),
+    ({"profile": "abc"}, "profile is incomplete"),
+    ({"profile": {"s": [0.0, 1.0]}}, "profile is incomplete"),
+    ({"profile": {k: [0.0, 1.0] for k in ("s", "r", "z", "psi")} | {"kappa": [0.0]}},
+     "of one length"),
+])
+@pytest.mark.parametrize("command", ["plot", "export"])
+def test_a_file_whose_profile_is_broken_is_bad_input(capsys, tmp_path, good, change, words,
+                                                     command):
+    """A converged solve whose profile is missing or short of r, z, psi or kappa (a
+    hand-edited file): plot and export ended in "internal error: KeyError: 'r'", exit 1
+    (the status of a result that did not converge). Fix: cli._post checks the profiles
+    it draws."""
+    src = tmp_path / "in.json"
+    src.write_text(json.dumps(_edited(good, **change)))
+    out = tmp_path / "out"
+    out.mkdir()
+    code, stdout, err = main(capsys, command, src, "--out", out / "x")
+    one_line(code, err, str(src), words)
+    assert stdout == "" and os.listdir(out) == []
+
+
+@pytest.mark.parametrize("args", [["plot", "{f}"], ["export", "{f}"],
+                                  ["solve", "--reduced-volume", "0.8", "--cells", "16",
+                                   "--start", "{f}"]])
+def test_a_deeply_nested_json_is_bad_input(capsys, tmp_path, args):
+    """JSON nested deeper than Python's recursion limit: was "internal error:
+    RecursionError", exit 1. Fix: results.load reads it as not a solve or branch JSON."""
+    f = tmp_path / "deep.json"
+    f.write_text("[" * 100000 + "]" * 100000)
+    code, stdout, err = main(capsys, *[a.format(f=f) for a in args])
+    one_line(code, err, str(f), "nested too deep")
+    assert stdout == ""
+
+
+def test_the_projects_other_json_files_are_named(capsys, tmp_path):
+    """A sweep (or phase, diagram, discover) JSON given to plot, export or --start was
+    refused with "Result.__init__() missing 19 required positional arguments: ...", or,
+    for a sweep, "(no 'parameter')". Fix: results.load names the file's kind; and a
+    schema error no longer says "cannot read FILE: cannot read FILE:" (an InputError,
+    itself a ValueError, was wrapped again)."""
+    sweep = tmp_path / "sweep.json"
+    code, _, _ = main(capsys, "sweep", "--w-values", 0, "--reduced-volumes", 0.9, "--cells", 16,
+                      "--json", sweep, "--quiet")
+    assert code == 0 and json.loads(sweep.read_text())["kind"] == "sweep"
+    for kind in ("phase", "diagram", "solutions"):
+        (tmp_path / f"{kind}.json").write_text(json.dumps({"schema": 2, "kind": kind,
+                                                           "points": []}))
+    for kind in ("sweep", "phase", "diagram", "solutions"):
+        f = tmp_path / f"{kind}.json"
+        for args in (["plot", f], ["export", f], ["solve", "--reduced-volume", 0.8, "--start", f]):
+            code, stdout, err = main(capsys, *args)
+            one_line(code, err, f"holds a {kind} JSON, not a solve or branch")
+            assert err[0].count("cannot read") == 1 and stdout == ""
+    new = tmp_path / "new.json"
+    new.write_text(json.dumps({"schema": 99, "kind": "solve"}))
+    code, _, err = main(capsys, "plot", new)
+    one_line(code, err, "schema 99")
+    assert err[0].count("cannot read") == 1
+
+
+@pytest.mark.parametrize("args, flag", [
+    (["solve", "--reduced-volume", 0.8, "--cells", 16, "--json", ""], "--json"),
+    (["branch", "--from", 0.9, "--to", 0.85, "--step", 0.05, "--cells", 16, "--csv", ""],
+     "--csv"),
+    (["sweep", "--w-values", 0, "--reduced-volumes", 0.9, "--cells", 16, "--json", ""],
+     "--json"),
+    (["export", "{good}", "--out", ""], "--out"),
+    (["plot", "{good}", "--out", ""], "--out"),
+    (["plot", ""], "FILE"),
+])
+def test_an_empty_file_name_is_refused(capsys, monkeypatch, tmp_path, good, args, flag):
+    """--json "" (an unset shell variable) ran the solve, wrote nothing and exited 0;
+    --out "" wrote beside the input as if no --out were given. Fix: cli._validate
+    refuses an empty file name."""
+    src = tmp_path / "good.json"
+    src.write_text(json.dumps(good))
+    monkeypatch.chdir(tmp_path)  # where a relative (empty) name would land
+    code, stdout, err = main(capsys, *[str(a).format(good=src) for a in args])
+    one_line(code, err, flag, "file name")
+    assert stdout == "" and os.listdir(tmp_path) == ["good.json"]
+
+
+@pytest.mark.parametrize("opts, why", [
+    (["-snes_type", "shell"], "SNESShellSetSolve"),
+    (["-snes_type", "composite"], "error code"),
+    (["-ksp_type", "cg", "-pc_type", "jacobi"], "getDiagonal"),
+])
+@pytest.mark.parametrize("command", [["solve", "--reduced-volume", 0.8],
+                                     ["branch", "--from", 0.9, "--to", 0.85, "--step", 0.05]])
+def test_petsc_options_the_solver_cannot_run_with_are_bad_input(capsys, tmp_path, opts, why,
+                                                                command):
+    """Options PETSc accepts but the solve cannot run with (a shell SNES, a Jacobi
+    preconditioner of the bordered matrix, which has no diagonal) ended in "internal
+    error: Error: error code 73" and PETSc's call stack, 6 lines on stderr, exit 1.
+    Fix: cli.run reports PETSc's error in the solve as bad input, naming the options
+    and PETSc's reason, on one line; nothing is written."""
+    out = tmp_path / "r.json"
+    code, stdout, err = main(capsys, *command, "--cells", 16, "--json", out, *opts)
+    one_line(code, err, "PETSc options " + " ".join(opts), why)
+    assert not out.exists() and os.listdir(tmp_path) == []
+
+
+def test_an_internal_error_is_one_line(capsys, monkeypatch):
+    """An unexpected error whose message spans lines (PETSc's call stack) printed every
+    line. Fix: cli.main prints its first and last line only."""
+    def fail(args, comm):
+        raise RuntimeError("error code 76\n[0] SNESSolve() at snes.c:4692\n[0] it broke")
+    monkeypatch.setattr(cli, "_run", fail)
+    code, stdout, err = main(capsys, "solve", "--reduced-volume", 0.8)
+    assert code == 1 and stdout == ""
+    assert len(err) == 1 and "internal error" in err[0] and "error code 76: it broke" in err[0]
+
+
+@pytest.mark.skipif(not os.path.isdir("/proc/self"), reason="needs /proc")
+@pytest.mark.parametrize("args", [
+    ["solve", "--reduced-volume", 0.8, "--cells", 16, "--json", "/proc/x.json"],
+    ["branch", "--from", 0.9, "--to", 0.85, "--step", 0.05, "--cells", 16, "--csv", "/proc/b.csv"],
+    ["phase", "--w-values", 0, "--reduced-volumes", 0.9, "--modes", 1, "--cells", 16,
+     "--plot", "/proc/p"],
+])
+def test_a_folder_where_no_file_can_be_made_is_refused_before_the_solve(capsys, args):
+    """/proc passes access(W_OK) for root, but no file can be created there: the solve ran
+    (and printed its result) and the write failed after it. Fix: output.why_not_writable
+    creates (and removes) the temporary folder the write will use."""
+    code, stdout, err = main(capsys, *args)
+    one_line(code, err, "/proc", "not writable")
+    assert stdout == ""

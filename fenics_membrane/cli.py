@@ -536,9 +536,12 @@ def api_kind(path):
 def _harmonics(text, area):
     from . import guesses
     try:
-        amps = {int(k): float(v) for k, v in (item.split(":") for item in text.split(","))}
+        pairs = [(int(k), float(v)) for k, v in (item.split(":") for item in text.split(","))]
     except ValueError:
         raise InputError(f"--guess-harmonics wants L:A,... got {text!r}") from None
+    amps = dict(pairs)
+    if len(amps) < len(pairs):  # one amplitude would silently replace the other
+        raise InputError(f"--guess-harmonics gives a degree L twice: {text!r}")
     if not amps or any(not 1 <= l <= LIMITS["harmonic"] for l in amps) or \
             not all(math.isfinite(a) and abs(a) <= LIMITS["amplitude"] for a in amps.values()):
         raise InputError(f"--guess-harmonics: degrees L in [1, {LIMITS['harmonic']}] and "

@@ -360,10 +360,16 @@ def load(path: str) -> "Result | Branch":
                              f"branch")
         if "points" in d:
             d = dict(d)
-            return Branch(parameter=d.pop("parameter"), completed=d.pop("completed"),
-                          points=[Result.from_dict(p) for p in d.pop("points")],
-                          folds=d.pop("folds", []), extra=d)
-        return Result.from_dict(d)
+            obj = Branch(parameter=d.pop("parameter"), completed=d.pop("completed"),
+                         points=[Result.from_dict(p) for p in d.pop("points")],
+                         folds=d.pop("folds", []), extra=d)
+        else:
+            obj = Result.from_dict(d)
+        flags = [obj.completed] if isinstance(obj, Branch) else []
+        flags += [p.converged for p in (obj.points if isinstance(obj, Branch) else [obj])]
+        if not all(isinstance(f, bool) for f in flags):  # "false", a string, is true
+            raise TypeError("its converged/completed must be true or false")
+        return obj
     except InputError:  # a ValueError, already saying which file
         raise
     except KeyError as e:

@@ -175,3 +175,30 @@ def test_a_folder_where_no_file_can_be_made_is_refused_before_the_solve(capsys, 
     code, stdout, err = main(capsys, *args)
     one_line(code, err, "/proc", "not writable")
     assert stdout == ""
+
+
+def test_a_harmonic_given_twice_is_refused(capsys, tmp_path):
+    """--guess-harmonics 2:0.1,2:0.2 started from 2:0.2 alone, 2:0.1 silently dropped.
+    Fix: cli._harmonics refuses a degree given twice."""
+    out = tmp_path / "r.json"
+    code, stdout, err = main(capsys, "solve", "--reduced-volume", 0.8, "--cells", 16,
+                             "--guess-harmonics", "2:0.1,2:0.2", "--json", out)
+    one_line(code, err, "--guess-harmonics", "twice")
+    assert stdout == "" and not out.exists()
+
+
+@pytest.mark.parametrize("flag", [{"converged": "false"}, {"converged": 0}, {"converged": None}])
+@pytest.mark.parametrize("args", [["plot", "{f}", "--out", "{o}"], ["export", "{f}", "--out", "{o}"],
+                                  ["solve", "--reduced-volume", "0.8", "--cells", "16",
+                                   "--start", "{f}", "--json", "{o}.json"]])
+def test_a_converged_flag_that_is_not_a_boolean_is_refused(capsys, tmp_path, good, flag, args):
+    """"converged": "false" (a hand-edited file; a non-empty string is true in Python)
+    was read as converged: plot and export drew it and --start started from it, exit 0.
+    Fix: results.load wants true or false."""
+    f = tmp_path / "in.json"
+    f.write_text(json.dumps(dict(good, **flag)))
+    out = tmp_path / "out"
+    out.mkdir()
+    code, stdout, err = main(capsys, *[a.format(f=f, o=out / "x") for a in args])
+    one_line(code, err, str(f), "true or false")
+    assert stdout == "" and os.listdir(out) == []

@@ -443,6 +443,7 @@ def _check_petsc(petsc):
             rtol, atol, stol, max_it = snes.getTolerances()
             if max_it < 0 or not all(math.isfinite(v) and v >= 0 for v in (rtol, atol, stol)):
                 return "tolerances must be finite and >= 0, -snes_max_it >= 0"
+            opts.getInt("membrane_serial_below", 0)  # ours (solver.work_comm): an integer
         except PETSc.Error as e:
             kind = {56: "not supported", 62: "invalid argument", 63: "out of range or not "
                     "a number", 86: "unknown type"}.get(e.ierr, "rejected")

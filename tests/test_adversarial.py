@@ -202,3 +202,15 @@ def test_a_converged_flag_that_is_not_a_boolean_is_refused(capsys, tmp_path, goo
     code, stdout, err = main(capsys, *[a.format(f=f, o=out / "x") for a in args])
     one_line(code, err, str(f), "true or false")
     assert stdout == "" and os.listdir(out) == []
+
+
+@pytest.mark.parametrize("value", ["abc", "1e3"])
+def test_membrane_serial_below_must_be_an_integer(capsys, tmp_path, value):
+    """-membrane_serial_below abc was ignored on one rank (exit 0) and, on several, ended
+    in "internal error ... PETSc error 63" and MPI_ABORT, exit 1. Fix: cli._check_petsc
+    reads it before any work, as it does the SNES options."""
+    out = tmp_path / "r.json"
+    code, stdout, err = main(capsys, "solve", "--reduced-volume", 0.8, "--cells", 16, "--json",
+                             out, "-membrane_serial_below", value)
+    one_line(code, err, f"-membrane_serial_below {value}")
+    assert stdout == "" and not out.exists()

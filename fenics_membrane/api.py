@@ -66,6 +66,7 @@ def solve(scene: Scene, guess: "str | Result | dict" = "oblate", amplitude: floa
         fine = _solve(scene.with_(cells=2 * scene.cells), res, amplitude, comm, None)
         if fine.converged:
             res.error_estimate = {k: abs(getattr(res, k) - getattr(fine, k)) for k in CHECKED}
+            _warn_above(scene, res, f"{2 * scene.cells} cells", "")
         else:
             res.notes.append(f"error check: the solve on {2 * scene.cells} cells did not "
                              f"converge ({fine.reason})")
@@ -91,13 +92,18 @@ def _estimate(scene, res, amplitude, comm):
                          f"({coarse.reason}): the mesh is too coarse for this shape")
         return
     res.error_estimate = {k: abs(getattr(res, k) - getattr(coarse, k)) / factor for k in CHECKED}
+    _warn_above(scene, res, what, " (--check for the full estimate)")
+
+
+def _warn_above(scene, res, what, more):
+    """A note when res.error_estimate of p0 or p_ext exceeds ESTIMATE_TOL relative."""
     size = max(abs(res.p0), abs(res.p_ext) * scene.radius, scene.c_kappa / scene.radius**2,
                1e-300)
     worst = max(res.error_estimate["p0"], res.error_estimate["p_ext"] * scene.radius) / size
     if not worst <= ESTIMATE_TOL:
         res.notes.append(f"the estimated error of p0, p_ext is {worst:.1e} relative (from "
                          f"{what}), above {ESTIMATE_TOL:g}: take more --cells or a "
-                         f"higher --degree (--check for the full estimate)")
+                         f"higher --degree{more}")
 
 
 def _solve(scene, guess, amplitude, comm, solver):

@@ -214,3 +214,18 @@ def test_membrane_serial_below_must_be_an_integer(capsys, tmp_path, value):
                              out, "-membrane_serial_below", value)
     one_line(code, err, f"-membrane_serial_below {value}")
     assert stdout == "" and not out.exists()
+
+
+@pytest.mark.parametrize("cells, degree", [(16, 2), (64, 4)])
+def test_check_warns_as_the_cheap_estimate_does(capsys, cells, degree):
+    """solve warns on stderr when its cheap error estimate exceeds 1e-6 relative, but
+    --check, the careful one, said nothing even at 98% (Vhat = 0.5 prolate on P2/32, a
+    spurious tethered shape). Fix: api.solve notes a --check estimate above
+    ESTIMATE_TOL too. The note is there exactly when the printed err(p0)/p0 exceeds 1e-6."""
+    code, out, err = main(capsys, "solve", "--reduced-volume", 0.8, "--cells", cells,
+                          "--degree", degree, "--check")
+    p0 = float(out.split("p0=")[1].split()[0])
+    est = float(out.split("err(p0)~")[1].split()[0])
+    assert code == 0 and out.startswith("converged")
+    warned = [e for e in err if "estimated error" in e and f"from {2 * cells} cells" in e]
+    assert len(warned) == (est / abs(p0) > 1e-6), (est / p0, err)

@@ -574,8 +574,14 @@ def _outputs(args):
     """The files a command will write, checked before any work."""
     if args.command in ("plot", "export"):
         stem = args.out or os.path.splitext(args.file)[0]
-        return [f"{stem}_surface.xdmf", f"{stem}.csv"] if args.command == "export" else \
-            [f"{stem}_surface.png"]
+        branch = api_kind(args.file) == "branch"
+        if args.command == "export":  # every file, so that none is written if one cannot be
+            from . import compat
+            ext = ("h5", "xdmf") + (("bp",) if compat.has_vtx() else ())
+            return [f"{stem}_{part}.{e}" for part in ("surface", "profile") for e in ext] + \
+                ([f"{stem}.csv"] if branch else [])
+        return [f"{stem}_{part}.{e}" for part in ("profiles", "surface") +
+                (("branch",) if branch else ()) for e in ("png", "pdf")]
     plots = [f"{args.plot}.png", f"{args.plot}.pdf"] if getattr(args, "plot", None) else []
     return [getattr(args, "json", None), getattr(args, "csv", None)] + plots
 

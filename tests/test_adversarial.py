@@ -229,3 +229,25 @@ def test_check_warns_as_the_cheap_estimate_does(capsys, cells, degree):
     assert code == 0 and out.startswith("converged")
     warned = [e for e in err if "estimated error" in e and f"from {2 * cells} cells" in e]
     assert len(warned) == (est / abs(p0) > 1e-6), (est / p0, err)
+
+
+@pytest.mark.parametrize("command, kind, blocked", [
+    ("export", "solve", "x_profile.xdmf"), ("export", "branch", "x_profile.h5"),
+    ("plot", "solve", "x_surface.pdf"), ("plot", "branch", "x_branch.pdf"),
+])
+def test_plot_and_export_check_every_output_before_writing_any(capsys, tmp_path, good,
+                                                               command, kind, blocked):
+    """Only X_surface.xdmf (export) or X_surface.png (plot) was checked before writing: a
+    folder in the way of X_profile.xdmf (or X_profiles.png, X_branch.pdf) was found after
+    the surface's files were written, a half-written set. Fix: cli._outputs names every
+    file."""
+    src = tmp_path / "in.json"
+    d = good if kind == "solve" else {"schema": 2, "kind": "branch", "parameter":
+                                      "reduced_volume", "completed": True, "folds": [],
+                                      "points": [good, good]}
+    src.write_text(json.dumps(d))
+    out = tmp_path / "out"
+    (out / blocked).mkdir(parents=True)
+    code, stdout, err = main(capsys, command, src, "--out", out / "x")
+    one_line(code, err, blocked, "folder")
+    assert stdout == "" and os.listdir(out) == [blocked]

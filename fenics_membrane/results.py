@@ -10,6 +10,7 @@ written back, never silently dropped.
 
 import json
 import math
+import os
 from dataclasses import asdict, dataclass, field
 
 import numpy as np
@@ -345,6 +346,8 @@ def _nan_for_null(d):
 
 def load(path: str) -> "Result | Branch":
     """A Result or a Branch from a solve or branch JSON file."""
+    if os.path.exists(path) and not os.path.isfile(path):  # a pipe or /dev/zero never ends
+        raise InputError(f"cannot read {path}: not a regular file")
     try:
         with open(path) as f:
             d = _nan_for_null(json.load(f))

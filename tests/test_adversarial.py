@@ -251,3 +251,26 @@ def test_plot_and_export_check_every_output_before_writing_any(capsys, tmp_path,
     code, stdout, err = main(capsys, command, src, "--out", out / "x")
     one_line(code, err, blocked, "folder")
     assert stdout == "" and os.listdir(out) == [blocked]
+
+
+@pytest.mark.parametrize("args", [["plot", "{f}"], ["export", "{f}"],
+                                  ["solve", "--reduced-volume", "0.8", "--start", "{f}"]])
+def test_a_pipe_as_input_is_refused_not_waited_on(capsys, tmp_path, args):
+    """A named pipe (or /dev/zero, which reads forever and fills the memory) given as the
+    JSON to read: the run waited in open() for a writer that never came. Fix:
+    results.load reads regular files only. (SIGALRM ends the wait here if it recurs.)"""
+    import signal
+    f = tmp_path / "pipe.json"
+    os.mkfifo(f)
+
+    def late(signum, frame):
+        raise TimeoutError("waited on the pipe")
+    previous = signal.signal(signal.SIGALRM, late)
+    signal.alarm(10)
+    try:
+        code, stdout, err = main(capsys, *[a.format(f=f) for a in args])
+    finally:
+        signal.alarm(0)
+        signal.signal(signal.SIGALRM, previous)
+    one_line(code, err, str(f), "not a regular file")
+    assert stdout == ""

@@ -443,6 +443,7 @@ def _check_petsc(petsc):
             rtol, atol, stol, max_it = snes.getTolerances()
             if max_it < 0 or not all(math.isfinite(v) and v >= 0 for v in (rtol, atol, stol)):
                 return "tolerances must be finite and >= 0, -snes_max_it >= 0"
+            opts.getInt("membrane_serial_below", 0)  # ours (solver.work_comm): an integer
         except PETSc.Error as e:
             kind = {56: "not supported", 62: "invalid argument", 63: "out of range or not "
                     "a number", 86: "unknown type"}.get(e.ierr, "rejected")
@@ -486,6 +487,10 @@ def _finite(args, dest, flag=None):
 def _validate(args, comm):
     """What can be checked before any solve, with the flag's own name in the message."""
     _refuse_unused(args)
+    for dest in ("json", "csv", "out", "plot", "start", "file"):
+        if getattr(args, dest, None) == "":  # an unset shell variable: not "no output"
+            raise InputError(f"--{dest} wants a file name, got ''" if dest != "file"
+                             else "FILE wants a file name, got ''")
     for dest in ("guess_amplitude", "step", "start_value", "stop_value"):
         flag = {"start_value": "--from", "stop_value": "--to"}.get(dest)
         _finite(args, dest, flag)
@@ -532,9 +537,12 @@ def api_kind(path):
 def _harmonics(text, area):
     from . import guesses
     try:
-        amps = {int(k): float(v) for k, v in (item.split(":") for item in text.split(","))}
+        pairs = [(int(k), float(v)) for k, v in (item.split(":") for item in text.split(","))]
     except ValueError:
         raise InputError(f"--guess-harmonics wants L:A,... got {text!r}") from None
+    amps = dict(pairs)
+    if len(amps) < len(pairs):  # one amplitude would silently replace the other
+        raise InputError(f"--guess-harmonics gives a degree L twice: {text!r}")
     if not amps or any(not 1 <= l <= LIMITS["harmonic"] for l in amps) or \
             not all(math.isfinite(a) and abs(a) <= LIMITS["amplitude"] for a in amps.values()):
         raise InputError(f"--guess-harmonics: degrees L in [1, {LIMITS['harmonic']}] and "
@@ -566,8 +574,14 @@ def _outputs(args):
     """The files a command will write, checked before any work."""
     if args.command in ("plot", "export"):
         stem = args.out or os.path.splitext(args.file)[0]
-        return [f"{stem}_surface.xdmf", f"{stem}.csv"] if args.command == "export" else \
-            [f"{stem}_surface.png"]
+        branch = api_kind(args.file) == "branch"
+        if args.command == "export":  # every file, so that none is written if one cannot be
+            from . import compat
+            ext = ("h5", "xdmf") + (("bp",) if compat.has_vtx() else ())
+            return [f"{stem}_{part}.{e}" for part in ("surface", "profile") for e in ext] + \
+                ([f"{stem}.csv"] if branch else [])
+        return [f"{stem}_{part}.{e}" for part in ("profiles", "surface") +
+                (("branch",) if branch else ()) for e in ("png", "pdf")]
     plots = [f"{args.plot}.png", f"{args.plot}.pdf"] if getattr(args, "plot", None) else []
     return [getattr(args, "json", None), getattr(args, "csv", None)] + plots
 
@@ -607,7 +621,13 @@ def run(argv):
         if petsc:
             opts.insertString(" ".join(petsc))
             _check_petsc(petsc)
-        return _run(args, comm)
+        try:
+            return _run(args, comm)
+        except PETSc.Error as e:  # options PETSc takes, that this solver cannot run with
+            if not petsc or comm.size > 1:  # (several ranks: main ends them all)
+                raise
+            raise InputError(f"PETSc options {' '.join(petsc)}: the solve failed with them "
+                             f"({_one_line(e)})") from None
     finally:
         for key in set(opts.getAll()) - before:
             opts.delValue(key)
@@ -1025,6 +1045,16 @@ def _post(args, api, comm):
     converged = [p for p in points if p.converged]
     if not converged:
         raise InputError(f"{args.file} holds no converged solution")
+    for p in converged:  # what the figures and files draw: a hand-edited file may lack it
+        try:
+            n = {np.asarray(p.profile[k], dtype=float).shape for k in ("s", "r", "z", "psi",
+                                                                         "kappa")}
+        except (KeyError, TypeError, ValueError) as e:
+            raise InputError(f"{args.file}: a point's profile is incomplete or not numbers "
+                             f"({type(e).__name__}: {e})") from None
+        if len(n) != 1 or len(n.pop()) != 1:
+            raise InputError(f"{args.file}: a point's profile needs s, r, z, psi, kappa of "
+                             f"one length")
     written = []
     if args.command == "export":
         from . import paraview
@@ -1073,6 +1103,16 @@ def _post(args, api, comm):
     return 0
 
 
+def _one_line(e):
+    """An exception's message on one line: a PETSc error's is its code and last line
+    (the reason; the lines between are PETSc's call stack)."""
+    lines = [re.sub(r"^\[\d+\]\s*", "", x).strip() for x in str(e).splitlines()]
+    lines = [x for x in lines if x]
+    if len(lines) <= 1:
+        return lines[0] if lines else ""
+    return f"{lines[0]}: {lines[-1]}"
+
+
 def _title(res, varying):
     parts = [("reduced_volume", r"$\hat V$ = %.3g"), ("w", "w = %.3g"), ("c_kappa", r"$c_\kappa$ = %g")]
     return ", ".join(fmt % getattr(res, k) for k, fmt in parts if k != varying)
@@ -1097,8 +1137,9 @@ def main(argv=None):
             raise
         where = f" on rank {comm.rank}" if comm.size > 1 else ""
         if comm.rank == 0 or comm.size > 1:
-            print(f"fenics-membrane: internal error{where}: {type(e).__name__}: {e} "
-                  "(set FENICS_MEMBRANE_DEBUG=1 for a traceback)", file=sys.stderr)
+            print(f"fenics-membrane: internal error{where}: {type(e).__name__}: "
+                  f"{_one_line(e)} (set FENICS_MEMBRANE_DEBUG=1 for a traceback)",
+                  file=sys.stderr)
         if comm.size > 1:  # the other ranks may wait in a collective: end them
             sys.stderr.flush()
             comm.Abort(1)

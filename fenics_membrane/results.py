@@ -10,6 +10,7 @@ written back, never silently dropped.
 
 import json
 import math
+import os
 from dataclasses import asdict, dataclass, field
 
 import numpy as np
@@ -345,6 +346,8 @@ def _nan_for_null(d):
 
 def load(path: str) -> "Result | Branch":
     """A Result or a Branch from a solve or branch JSON file."""
+    if os.path.exists(path) and not os.path.isfile(path):  # a pipe or /dev/zero never ends
+        raise InputError(f"cannot read {path}: not a regular file")
     try:
         with open(path) as f:
             d = _nan_for_null(json.load(f))
@@ -354,19 +357,33 @@ def load(path: str) -> "Result | Branch":
         if not (isinstance(schema, int) and 1 <= schema <= SCHEMA):
             raise InputError(f"cannot read {path}: schema {schema!r} is newer than this "
                              f"version of fenics-membrane reads (up to {SCHEMA}); upgrade")
-        d.pop("kind", None)
+        kind = d.pop("kind", None)
+        if kind in ("sweep", "phase", "diagram", "solutions"):  # this project's other files
+            raise InputError(f"cannot read {path}: it holds a {kind} JSON, not a solve or "
+                             f"branch")
         if "points" in d:
             d = dict(d)
-            return Branch(parameter=d.pop("parameter"), completed=d.pop("completed"),
-                          points=[Result.from_dict(p) for p in d.pop("points")],
-                          folds=d.pop("folds", []), extra=d)
-        return Result.from_dict(d)
+            obj = Branch(parameter=d.pop("parameter"), completed=d.pop("completed"),
+                         points=[Result.from_dict(p) for p in d.pop("points")],
+                         folds=d.pop("folds", []), extra=d)
+        else:
+            obj = Result.from_dict(d)
+        flags = [obj.completed] if isinstance(obj, Branch) else []
+        flags += [p.converged for p in (obj.points if isinstance(obj, Branch) else [obj])]
+        if not all(isinstance(f, bool) for f in flags):  # "false", a string, is true
+            raise TypeError("its converged/completed must be true or false")
+        return obj
+    except InputError:  # a ValueError, already saying which file
+        raise
     except KeyError as e:
         raise InputError(f"cannot read {path}: not a solve or branch JSON (no {e})") from None
     except TypeError as e:
         raise InputError(f"cannot read {path}: not a solve or branch JSON ({e})") from None
     except (OSError, ValueError) as e:
         raise InputError(f"cannot read {path}: {e}") from None
+    except RecursionError:  # nested too deep for json
+        raise InputError(f"cannot read {path}: not a solve or branch JSON (nested too "
+                         f"deep)") from None
 
 
 def load_start(path: str) -> "Result":

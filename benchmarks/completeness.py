@@ -9,7 +9,7 @@ to RTOL relative and in its number of necks (both on the same mesh).
 
     PYTHONPATH=. python3 benchmarks/completeness.py --w 4 --reduced-volume 0.48 [--refine 2]
         [--cells 256 --degree 2] [--scan-cache FILE] [--fold-window 0.05]
-        [--rotation-factors 2 | none]
+        [--rotation-factors 2 | none] [--no-rest-pass] [--plain-damped-only]
 
 prints the scan's counts (embedded / self-intersecting / crossing the axis), discover's
 (embedded, CPU seconds), and one line per scanned embedded solution: found or missed.
@@ -55,6 +55,11 @@ def main(argv=None):
     p.add_argument("--rotation-factors", default=None,
                    help="discover's rotation pass: comma-separated multiples of w (default "
                         "deflation.ROTATION_FACTORS; 'none': no rotation pass)")
+    p.add_argument("--no-rest-pass", action="store_true",
+                   help="no rest pass (deflation.REST_PASS), as before it")
+    p.add_argument("--plain-damped-only", action="store_true",
+                   help="the plain solve of each start by deflation's damped Newton only, "
+                        "not SNES first (deflation.PLAIN_SNES = False), as before")
     p.add_argument("--pass-self-intersecting", action="store_true",
                    help="the fold and rotation passes follow self-intersecting solutions too "
                         "(deflation.PASS_SELF_INTERSECTING)")
@@ -96,6 +101,8 @@ def main(argv=None):
         deflation.ROTATION_FACTORS = rotation
     if args.pass_self_intersecting:
         deflation.PASS_SELF_INTERSECTING = True
+    deflation.REST_PASS = not args.no_rest_pass
+    deflation.PLAIN_SNES = not args.plain_damped_only
     t0 = time.process_time()
     found = deflation.discover(scene, max_solutions=args.max_solutions, comm=MPI.COMM_SELF)
     cpu = time.process_time() - t0

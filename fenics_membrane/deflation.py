@@ -20,7 +20,12 @@ from petsc4py import PETSc
 
 from . import api, guesses
 from .scene import Scene
-from .solver import ShapeSolver
+from .solver import ShapeSolver, collect_garbage
+
+
+# The plain (undeflated) solve from a start is first the problem's own Newton (SNES),
+# then this module's damped Newton where that fails (Deflation.solve); False: only the latter
+PLAIN_SNES = True
 
 
 class Deflation:
@@ -57,15 +62,27 @@ class Deflation:
 
     def solve(self, max_it=60, deflate=True):
         """Deflated Newton from the problem's current state. Returns (converged, its, seconds):
-        converged to a root not known. deflate=False: plain Newton (the same damping on
-        ||F||), whose root may then be a known one (and is not counted)."""
+        converged to a root not known. deflate=False: plain Newton, the problem's own
+        (problem.newton, at most max_it iterations) and where it fails the same damping
+        here on ||F||, whose root may then be a known one (and is not counted)."""
         pb = self.problem
         X = pb.state()
+        collect_garbage(X.getComm())  # (the copies of earlier solves: see there)
         F, d = X.duplicate(), X.duplicate()
         t0 = time.perf_counter()
         if self.is_known(X):  # the Newton step from a known root is zero: nothing new
             return False, 0, 0.0
         known = self.known
+        snes_its = 0
+        if not deflate and PLAIN_SNES:
+            # the problem's own Newton first (SNES with its line search, as `solve` runs
+            # it), then, where that fails, the damped Newton here: their basins differ
+            # (at w = 64, Vhat = 0.6 only SNES reaches the oblate from the oblate spheroid;
+            # at w = 4, Vhat = 0.48 only this one the chain of p0 = 4.72)
+            ok, _, snes_its, _ = pb.newton(max_it)
+            if ok:
+                return not self.is_known(pb.state()), snes_its, time.perf_counter() - t0
+            pb.set_state(X)
         if not deflate:
             self.known = []
         try:
@@ -74,7 +91,7 @@ class Deflation:
             self.known = known
         # deflation keeps Newton off the known roots; should it land on one anyway, that
         # is no new solution
-        return ok and not self.is_known(pb.state()), its, time.perf_counter() - t0
+        return ok and not self.is_known(pb.state()), snes_its + its, time.perf_counter() - t0
 
     def _newton(self, pb, X, F, d, max_it):
         """Damped Newton on the merit ||G||; leaves the last iterate in the problem.
@@ -488,12 +505,43 @@ def rotation_starts(scene, starts=None, factors=None, comm=MPI.COMM_SELF, share=
     return out
 
 
+# The rest pass (scenes with w > 0 and w given): the named starts (default_guesses without
+# the generic families) solved at rest, w = 0, at the scene's reduced volume, and each
+# embedded solution followed in w by pseudo-arclength up to the scene's w (steps of
+# ROTATION_DS times it, at most REST_MAX_POINTS points); Newton at the scene from each
+# point where its branch crosses the scene's w. False: no rest pass.
+REST_PASS = True
+REST_MAX_POINTS = 400
+
+
+def rest_starts(scene, comm=MPI.COMM_SELF, share=(0, 1), per_start=4, max_solutions=40):
+    """(label, guess) pairs at the scene from the resting membrane: the paper's way to its
+    fast rotations (Fig. 4: the biconcave disc at Vhat = 0.51 spun up to w = 128), which
+    no start at the scene reaches (at w = 64, Vhat = 0.51 neither plain Newton from the
+    oblate spheroid nor deflation finds that disc, p0 = -4183; followed from rest it is
+    337 points, 5 s). share = (rank, size): this rank's share of the named starts."""
+    w0 = scene.w
+    if not REST_PASS or not w0 > 0 or scene.angular_momentum is not None:
+        return []
+    rest = scene.with_(w=0.0)
+    mine = default_guesses(rest, generic=False)[share[0]::share[1]]
+    found = []
+    _discover(rest, mine, max_solutions, per_start, comm, None, found, passes=False)
+    out = []
+    for res in found:
+        for br in _branches(rest, res, "w", (w0,), ROTATION_DS * w0, REST_MAX_POINTS,
+                            (0.0, ROTATION_REACH * w0), comm):
+            out += [(f"{res.klass} p0={res.p0:.6g} at rest, continued in w", near.guess())
+                    for near in crossings(br, "w", w0)]
+    return out
+
+
 def _discover(scene, starts, max_solutions, per_start, comm, progress, found, eigenmodes=True,
               passes=True, share=(0, 1), rotation_from=None):
     """Deflation from each start in turn, deflating all found so far; then rounds from the
     unstable m = 0 eigenmodes of the new solutions, until a round finds nothing new; then
-    (with passes) the rotation pass (rotation_starts) and the fold pass (fold_starts) from
-    every embedded solution, each with rounds from what it finds; found fills up.
+    (with passes) the rest pass (rest_starts), the rotation pass (rotation_starts) and the
+    fold pass (fold_starts) from every embedded solution, each with rounds from what it finds; found fills up.
     rotation_from: the starts discover was given (None: the generic ones), which the
     rotation pass takes at its faster rotation; share: on several ranks (_spread), this
     rank's (rank, size), by which it shares them out as the starts are shared out here."""
@@ -518,6 +566,10 @@ def _discover(scene, starts, max_solutions, per_start, comm, progress, found, ei
                   max_solutions - len(found), accept, plain=True))
     if not passes:
         return found
+    if REST_PASS and len(found) < max_solutions:
+        more = rest_starts(scene, comm, share, per_start)
+        rounds(search(solver, engine, more, per_start, max_solutions - len(found), accept,
+                      "the rest start", plain=True))
     if ROTATION_FACTORS and len(found) < max_solutions:
         more = rotation_starts(scene, rotation_from, ROTATION_FACTORS, comm, share, per_start)
         rounds(search(solver, engine, more, per_start, max_solutions - len(found), accept,

@@ -17,7 +17,7 @@ one PETSc vector and whose parameters p are named scalars. ShapeSolver
     problem.derivative(name)            dF/d(name) at the current state, a vector like X
     problem.inner(X, Y), norm(X)        the one inner product on states (assembled: it
                                         does not grow with the mesh)
-    problem.newton()                    Newton from the current state at the current
+    problem.newton(max_it=None)         Newton from the current state at the current
                                         parameters: (converged, reason, its, seconds)
     problem.residual_tolerances()       (atol, floor) of the residual's l2 norm there
     problem.functionals()               {name: value} of the current state
@@ -55,7 +55,7 @@ class Problem(Protocol):
 
     def norm(self, X: PETSc.Vec) -> float: ...
 
-    def newton(self) -> tuple: ...
+    def newton(self, max_it: "int | None" = None) -> tuple: ...
 
     def residual_tolerances(self) -> tuple: ...
 

@@ -180,6 +180,15 @@ def _checked_vertices(vertices, scene):
     return v
 
 
+def collect_garbage(comm):
+    """Destroy the PETSc objects dropped on comm (collective). petsc4py 3.18 (Debian 12)
+    destroys a dropped Vec or Mat only here: without it every copied state stayed in
+    memory (14 KB a copy at 256 P2 cells; discover grew by 60 MB a start, 19 GB at w = 0,
+    Vhat = 0.6). Called before every Newton solve, SNES's (ShapeSolver.solve) and
+    deflation's."""
+    PETSc.garbage_cleanup(comm)
+
+
 def _reason_name(reason):
     for name, value in vars(PETSc.SNES.ConvergedReason).items():
         if value == reason and not name.startswith("_"):
@@ -770,10 +779,18 @@ class ShapeSolver:
         out["angular_momentum"] = out["w"] * out["moment_of_inertia"]
         return out
 
-    def newton(self):
+    def newton(self, max_it=None):
         """Newton (SNES) from the current state at the current parameters; returns
-        (converged, reason, iterations, seconds)."""
-        return self.solve()
+        (converged, reason, iterations, seconds). max_it: at most so many iterations
+        (below SNES's own limit; None: that limit)."""
+        if max_it is None:
+            return self.solve()
+        rtol, atol, stol, limit = self.snes.getTolerances()
+        self.snes.setTolerances(max_it=min(max_it, limit))
+        try:
+            return self.solve()
+        finally:
+            self.snes.setTolerances(max_it=limit)
 
     def _residual(self, snes, X, F):
         self._set_from(X)
@@ -946,6 +963,7 @@ class ShapeSolver:
 
     def solve(self):
         """Newton from the current state. Returns (converged, reason, iterations, seconds)."""
+        collect_garbage(self.comm)
         if self.serial and self.ranks_comm.rank > 0:
             return self._share()  # rank 0 solves (see SERIAL_BELOW)
         try:

@@ -4,10 +4,10 @@ import numpy as np
 import pytest
 from conftest import TABLES, matches_printed
 
-from fenics_membrane import Scene, points_at, solve
+from fenics_membrane import Scene, deflation, guesses, points_at, solve
 from fenics_membrane.api import arclength
 from fenics_membrane.solver import ShapeSolver
-from fenics_membrane.deflation import default_guesses, discover
+from fenics_membrane.deflation import default_guesses, discover, rest_starts
 
 
 @pytest.fixture(scope="module")
@@ -132,3 +132,38 @@ def test_the_generic_guesses_have_the_scenes_area_volume_and_bulbs():
         m = guesses.with_multipliers(g, 20.0, w=2.0)
         inertia = 2 * math.pi * trapz(r**3, t) * L
         assert abs(2 * 20.0 * area + 3 * m["p_ext"] * volume + 2 * 4.0 * inertia) < 1e-3 * 20 * A
+
+
+def test_the_rest_pass_reaches_fig4s_disc_at_w_64():
+    """Fig. 4's disc at (w, Vhat) = (64, 0.51), p0 = -4183 in the paper's table, which no
+    start at the scene reaches (plain Newton from the oblate spheroid fails there, and
+    discover without the rest pass found only prolates), is reached by the rest pass:
+    the resting oblate followed in w up to the scene, as the paper reached it."""
+    sc = Scene(reduced_volume=0.51, w=64.0)
+    assert not solve(sc, "oblate").converged  # why the pass is needed
+    assert rest_starts(sc.with_(w=0.0)) == [] and rest_starts(sc.with_(angular_momentum=1.0)) == []
+    got = [solve(sc, g) for label, g in rest_starts(sc) if "oblate" in label]
+    disc = [r for r in got if r.converged and r.klass == "oblate"]
+    assert len(disc) == 1 and matches_printed(disc[0].p0, TABLES["fig4_disc_w_sweep"]["p0"][6])
+    assert not disc[0].self_intersecting and not disc[0].crosses_axis
+
+
+def test_the_plain_solve_is_the_problems_own_newton_then_the_damped_one(monkeypatch):
+    """discover's plain solve from a start is first the solver's SNES (as `solve` runs
+    it), then the deflation module's damped Newton: at (w, Vhat) = (64, 0.6) only SNES
+    reaches the oblate from the oblate spheroid (the damped Newton stalls at |F| = 581)."""
+    sc = Scene(reduced_volume=0.6, w=64.0)
+    ref = solve(sc, "oblate")
+    assert ref.converged and ref.klass == "oblate"
+
+    def found_with(plain_snes):
+        monkeypatch.setattr(deflation, "PLAIN_SNES", plain_snes)
+        solver, out = ShapeSolver(sc), []
+        deflation.search(solver, deflation.Deflation(solver),
+                         [("oblate spheroid", guesses.make("oblate", sc))], 0, 1,
+                         lambda res, X, label: out.append(res) or True, plain=True)
+        return out
+
+    assert found_with(False) == []
+    hit = found_with(True)
+    assert len(hit) == 1 and abs(hit[0].p0 - ref.p0) < 1e-8 * abs(ref.p0)

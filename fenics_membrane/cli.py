@@ -626,8 +626,10 @@ def run(argv):
         except PETSc.Error as e:  # options PETSc takes, that this solver cannot run with
             if not petsc or comm.size > 1:  # (several ranks: main ends them all)
                 raise
-            raise InputError(f"PETSc options {' '.join(petsc)}: the solve failed with them "
-                             f"({_one_line(e)})") from None
+            why = _one_line(e)
+        _drop_failed_solvers()
+        raise InputError(f"PETSc options {' '.join(petsc)}: the solve failed with them "
+                         f"({why})")
     finally:
         for key in set(opts.getAll()) - before:
             opts.delValue(key)
@@ -1101,6 +1103,27 @@ def _post(args, api, comm):
         for name in written:
             print(f"wrote {name}")
     return 0
+
+
+def _drop_failed_solvers():
+    """Destroy now, quietly, the PETSc objects of a solve that failed inside PETSc: on PETSc
+    3.22 (Debian 13) destroying them fails again (a Jacobi PC that never set up pops a read
+    lock it never took) and prints PETSc's call stack, at exit or wherever Python's
+    collector meets them, after the one line that says what went wrong."""
+    import gc
+    import io
+
+    from petsc4py import PETSc
+    hook, stderr = sys.unraisablehook, sys.stderr
+    # (petsc4py's destructor prints the error to sys.stderr, then reports it unraisable)
+    sys.unraisablehook, sys.stderr = (lambda *args: None), io.StringIO()
+    PETSc.Sys.pushErrorHandler("ignore")
+    try:
+        gc.collect()
+        PETSc.garbage_cleanup(PETSc.COMM_SELF)
+    finally:
+        PETSc.Sys.popErrorHandler()
+        sys.unraisablehook, sys.stderr = hook, stderr
 
 
 def _one_line(e):

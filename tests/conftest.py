@@ -14,6 +14,27 @@ os.environ["PYTHONPATH"] = os.pathsep.join(filter(None, [str(ROOT), os.environ.g
 from fenics_membrane import paper_tables  # noqa: E402
 from fenics_membrane.tables import printed_as, printed_tolerance  # noqa: E402,F401
 
+
+def run_cli(capsys, *args):
+    """Run the CLI in-process: (exit status, stdout, stderr lines)."""
+    from fenics_membrane import cli
+    code = cli.main([str(a) for a in args])
+    out, err = capsys.readouterr()
+    return code, out, err.splitlines()
+
+
+def saved_solve(tmp_path_factory):
+    """A converged solve (P2/16 at Vhat = 0.8) and the JSON file it is saved in."""
+    from mpi4py import MPI
+
+    from fenics_membrane import Scene, api, solve
+    path = tmp_path_factory.mktemp("good") / "good.json"
+    res = solve(Scene(reduced_volume=0.8, cells=16), comm=MPI.COMM_SELF)
+    assert res.converged
+    api.save_json(res, str(path), MPI.COMM_SELF)
+    return res, path
+
+
 # The paper's tables, corrected (fenics_membrane/data/paper_tables.json).
 TABLES = paper_tables()
 

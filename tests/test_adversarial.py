@@ -10,16 +10,9 @@ import json
 import os
 
 import pytest
-from mpi4py import MPI
+from conftest import run_cli as main, saved_solve
 
-from fenics_membrane import Scene, api, cli, solve
-
-
-def main(capsys, *args):
-    """Run the CLI in-process: (exit status, stdout, stderr lines)."""
-    code = cli.main([str(a) for a in args])
-    out, err = capsys.readouterr()
-    return code, out, err.splitlines()
+from fenics_membrane import cli
 
 
 def one_line(code, err, *words):
@@ -31,11 +24,7 @@ def one_line(code, err, *words):
 @pytest.fixture(scope="module")
 def good(tmp_path_factory):
     """A converged solve (P2/16 at Vhat = 0.8), saved, as a dict."""
-    path = tmp_path_factory.mktemp("good") / "good.json"
-    res = solve(Scene(reduced_volume=0.8, cells=16), comm=MPI.COMM_SELF)
-    assert res.converged
-    api.save_json(res, str(path), MPI.COMM_SELF)
-    return json.loads(path.read_text())
+    return json.loads(saved_solve(tmp_path_factory)[1].read_text())
 
 
 def _edited(good, **change):

@@ -16,17 +16,10 @@ import time
 
 import numpy as np
 import pytest
-from conftest import ROOT
+from conftest import ROOT, saved_solve, run_cli as main
 from mpi4py import MPI
 
 from fenics_membrane import Branch, Result, Scene, api, cli, output, solve
-
-
-def main(capsys, *args):
-    """Run the CLI in-process: (exit status, stdout, stderr lines)."""
-    code = cli.main([str(a) for a in args])
-    out, err = capsys.readouterr()
-    return code, out, err.splitlines()
 
 
 def one_line(code, err, *words):
@@ -38,11 +31,7 @@ def one_line(code, err, *words):
 @pytest.fixture(scope="module")
 def good(tmp_path_factory):
     """A converged solve (P2/16 at Vhat = 0.8), saved."""
-    path = tmp_path_factory.mktemp("good") / "good.json"
-    res = solve(Scene(reduced_volume=0.8, cells=16), comm=MPI.COMM_SELF)
-    assert res.converged
-    api.save_json(res, str(path), MPI.COMM_SELF)
-    return res, path
+    return saved_solve(tmp_path_factory)
 
 
 # -- silently wrong answers ----------------------------------------------------------

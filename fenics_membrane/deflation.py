@@ -217,7 +217,8 @@ def discover(scene: Scene, starts=None, max_solutions=40, per_start=4, comm=MPI.
 
     From each start Newton is run again after every new solution (deflating all found
     so far) until it fails or per_start solutions came from it; then the eigenmode
-    rounds, the rotation pass (rotation_starts, w > 0) and the fold pass (fold_starts).
+    rounds, the rest pass (rest_starts, w > 0), the rotation pass (rotation_starts, w > 0)
+    and the fold pass (fold_starts).
     Returns the Results,
     each with a note naming its start (embedded or not: see self_intersecting and
     crosses_axis). Ctrl-C raises Interrupted, holding the solutions found so far.

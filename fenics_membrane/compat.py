@@ -89,6 +89,16 @@ def cache_dir():
         pathlib.Path.home() / ".cache" / "fenics" / "membrane")
 
 
+def collect_garbage(comm):
+    """Destroy the PETSc objects dropped on comm (collective). petsc4py 3.18 (Debian 12)
+    destroys a dropped Vec or Mat only here: without it every copied state stayed in
+    memory (14 KB a copy at 256 P2 cells; discover grew by 60 MB a start, 19 GB at w = 0,
+    Vhat = 0.6). Called before every Newton solve, SNES's (ShapeSolver.solve) and
+    deflation's (Deflation.solve)."""
+    from petsc4py import PETSc
+    PETSc.garbage_cleanup(comm)
+
+
 def _loaded_once(original):
     """FFCx's get_cached_module, for a compiled module in the cache: loaded by its path, and
     once per process.

@@ -18,9 +18,9 @@ import numpy as np
 from mpi4py import MPI
 from petsc4py import PETSc
 
-from . import api, guesses
+from . import api, compat, guesses
 from .scene import Scene
-from .solver import ShapeSolver, collect_garbage
+from .solver import ShapeSolver
 
 
 # The plain (undeflated) solve from a start is first the problem's own Newton (SNES),
@@ -67,7 +67,6 @@ class Deflation:
         here on ||F||, whose root may then be a known one (and is not counted)."""
         pb = self.problem
         X = pb.state()
-        collect_garbage(X.getComm())  # (the copies of earlier solves: see there)
         F, d = X.duplicate(), X.duplicate()
         t0 = time.perf_counter()
         if self.is_known(X):  # the Newton step from a known root is zero: nothing new
@@ -85,6 +84,7 @@ class Deflation:
             pb.set_state(X)
         if not deflate:
             self.known = []
+        compat.collect_garbage(X.getComm())  # (the copies of earlier solves; SNES's does too)
         try:
             ok, its = self._newton(pb, X, F, d, max_it)
         finally:
@@ -495,15 +495,24 @@ def rotation_starts(scene, starts=None, factors=None, comm=MPI.COMM_SELF, share=
         w1 = f * w0
         other = scene.with_(w=w1)
         mine = list(starts or default_guesses(other, generic=True))[share[0]::share[1]]
-        found = []
-        _discover(other, mine, max_solutions, per_start, comm, None, found, passes=False)
         bounds = (0.5 * w0, ROTATION_REACH * w1)
-        for res in found:
-            for br in _branches(other, res, "w", bounds, ROTATION_DS * w1,
-                                ROTATION_MAX_POINTS, bounds, comm):
-                out += [(f"{res.klass} p0={res.p0:.6g} at w = {w1:g}, continued in w",
-                         near.guess()) for near in crossings(br, "w", w0)]
+        out += _carried_in_w(w0, other, mine, bounds, ROTATION_DS * w1, ROTATION_MAX_POINTS,
+                             bounds, f"at w = {w1:g}", comm, per_start, max_solutions)
     return out
+
+
+def _carried_in_w(w0, other, starts, stops, ds, max_points, bounds, where, comm, per_start,
+                  max_solutions):
+    """(label, guess) pairs at w = w0 from another scene (the rotation and rest passes):
+    discover's search there from starts (without its passes), each solution the passes
+    follow continued in w toward each of stops (within bounds), and the point of each
+    branch nearest where it crosses w0."""
+    found = []
+    _discover(other, starts, max_solutions, per_start, comm, None, found, passes=False)
+    return [(f"{res.klass} p0={res.p0:.6g} {where}, continued in w", near.guess())
+            for res in found
+            for br in _branches(other, res, "w", stops, ds, max_points, bounds, comm)
+            for near in crossings(br, "w", w0)]
 
 
 # The rest pass (scenes with w > 0 and w given): the named starts (default_guesses without
@@ -526,15 +535,9 @@ def rest_starts(scene, comm=MPI.COMM_SELF, share=(0, 1), per_start=4, max_soluti
         return []
     rest = scene.with_(w=0.0)
     mine = default_guesses(rest, generic=False)[share[0]::share[1]]
-    found = []
-    _discover(rest, mine, max_solutions, per_start, comm, None, found, passes=False)
-    out = []
-    for res in found:
-        for br in _branches(rest, res, "w", (w0,), ROTATION_DS * w0, REST_MAX_POINTS,
-                            (0.0, ROTATION_REACH * w0), comm):
-            out += [(f"{res.klass} p0={res.p0:.6g} at rest, continued in w", near.guess())
-                    for near in crossings(br, "w", w0)]
-    return out
+    return _carried_in_w(w0, rest, mine, (w0,), ROTATION_DS * w0, REST_MAX_POINTS,
+                         (0.0, ROTATION_REACH * w0), "at rest", comm, per_start,
+                         max_solutions)
 
 
 def _discover(scene, starts, max_solutions, per_start, comm, progress, found, eigenmodes=True,

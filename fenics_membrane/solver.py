@@ -180,15 +180,6 @@ def _checked_vertices(vertices, scene):
     return v
 
 
-def collect_garbage(comm):
-    """Destroy the PETSc objects dropped on comm (collective). petsc4py 3.18 (Debian 12)
-    destroys a dropped Vec or Mat only here: without it every copied state stayed in
-    memory (14 KB a copy at 256 P2 cells; discover grew by 60 MB a start, 19 GB at w = 0,
-    Vhat = 0.6). Called before every Newton solve, SNES's (ShapeSolver.solve) and
-    deflation's."""
-    PETSc.garbage_cleanup(comm)
-
-
 def _reason_name(reason):
     for name, value in vars(PETSc.SNES.ConvergedReason).items():
         if value == reason and not name.startswith("_"):
@@ -963,7 +954,7 @@ class ShapeSolver:
 
     def solve(self):
         """Newton from the current state. Returns (converged, reason, iterations, seconds)."""
-        collect_garbage(self.comm)
+        compat.collect_garbage(self.comm)  # (the copies dropped since the last solve)
         if self.serial and self.ranks_comm.rank > 0:
             return self._share()  # rank 0 solves (see SERIAL_BELOW)
         try:

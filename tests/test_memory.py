@@ -1,6 +1,6 @@
 """Memory stays bounded over many solves: petsc4py 3.18 (Debian 12) destroys a dropped
 PETSc object only at PETSc.garbage_cleanup, which every Newton solve now calls
-(solver.collect_garbage). Before, every copied state stayed: discover grew by 60 MB a
+(compat.collect_garbage). Before, every copied state stayed: discover grew by 60 MB a
 start (19 GB at w = 0, Vhat = 0.6, where the machine began to swap)."""
 
 from mpi4py import MPI

@@ -41,6 +41,7 @@ class Deflation:
     def __init__(self, problem, power=2.0, shift=1.0):
         self.problem, self.power, self.shift = problem, power, shift
         self.known = []
+        self._e = None  # _offsets' work vector
 
     def factor(self, X, d):
         """1 / (1 - grad(M) . d / M) at X for the step d (1 when nothing is known)."""
@@ -121,11 +122,12 @@ class Deflation:
         return False, max_it
 
     def _offsets(self, X):
-        """X - Y for each known solution Y."""
+        """X - Y for each known solution Y, in turn in one work vector."""
+        if self.known and (self._e is None or self._e.getSizes() != X.getSizes()):
+            self._e = X.duplicate()
         for Y in self.known:
-            e = X.copy()
-            e.axpy(-1.0, Y)
-            yield e
+            self._e.waxpy(-1.0, Y, X)
+            yield self._e
 
     def is_known(self, X, rtol=1e-6):
         """X coincides with a deflated solution (to rtol of its norm, the problem's)."""

@@ -736,19 +736,33 @@ class ShapeSolver:
         """<X, Y>: the L2 product on [0, 1] of the fields (psi, kappa, r), by the mixed
         space's assembled mass matrix, so that it does not grow with the mesh, plus the
         dot product of the reals; in the solver's units. Every algorithm measures
-        distances and steps with it."""
+        distances and steps with it (deflation's line search a million times in a
+        discover): one mat-vec by a matrix in the states' layout (the mass matrix, 1 on the
+        reals' diagonal) and two BLAS dots, the fields' summed over the ranks. (The same
+        sums as a dot over the whole state, to the last bit: the deflated searches'
+        outcomes hang on them.)"""
         if self._mass is None:
-            a = ufl.inner(ufl.TrialFunction(self.W), ufl.TestFunction(self.W)) * ufl.dx
-            self._mass = fem.petsc.assemble_matrix(compat.form(a))
-            self._mass.assemble()
-            self._mx, self._my = self._mass.createVecRight(), self._mass.createVecLeft()
-        self._mx.getArray()[:] = X.getArray(readonly=True)[: self.n_owned]
-        self._mass.mult(self._mx, self._my)
-        self._mx.getArray()[:] = Y.getArray(readonly=True)[: self.n_owned]
-        # a failed corrector's NaN comes back as NaN, which the caller rejects, without
-        # numpy's "invalid value" warning for it
-        with np.errstate(invalid="ignore", over="ignore"):
-            return self._my.dot(self._mx) + float(self._bcast_reals(X) @ self._bcast_reals(Y))
+            self._mass = self._inner_matrix()
+            self._my = self._mass.createVecLeft()
+        self._mass.mult(X, self._my)
+        n, m, y = self.n_owned, self._my.getArray(readonly=True), Y.getArray(readonly=True)
+        fields = np.dot(m[:n], y[:n])  # (np.dot: no warning for a failed step's NaN)
+        if self.comm.size > 1:
+            fields = self.comm.allreduce(fields)
+        return float(fields + np.dot(self._bcast_reals(self._my), self._bcast_reals(Y)))
+
+    def _inner_matrix(self):
+        a = ufl.inner(ufl.TrialFunction(self.W), ufl.TestFunction(self.W)) * ufl.dx
+        M = fem.petsc.assemble_matrix(compat.form(a))
+        M.assemble()
+        ai, aj, av = M.getValuesCSR()
+        M.destroy()
+        n = self.nr if self.is_last else 0  # the reals' rows, on the last rank: identity
+        ai = np.concatenate([ai, ai[-1] + np.arange(1, n + 1)]).astype(PETSc.IntType)
+        aj = np.concatenate([aj, self.real_rows[:n]]).astype(PETSc.IntType)
+        av = np.concatenate([av, np.ones(n)])
+        sizes = ((self.n_local, self.n_global),) * 2
+        return PETSc.Mat().createAIJ(sizes, csr=(ai, aj, av), comm=self.comm)
 
     def norm(self, X):
         """sqrt(<X, X>)."""

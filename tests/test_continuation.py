@@ -58,6 +58,36 @@ def test_inner_product_does_not_grow_with_the_mesh():
     assert norms[1][1] > 1.5 * norms[0][1]
 
 
+def test_inner_product_is_the_fields_l2_product_plus_the_reals():
+    """<X, Y> (one mat-vec in the states' layout) against the forms: int (psi_X psi_Y +
+    kappa_X kappa_Y + r_X r_Y) dt, assembled from the two states as Functions, plus the
+    dot product of the reals; symmetric; and a NaN comes back as NaN, without a warning."""
+    import warnings
+
+    import numpy as np
+    import ufl
+    from dolfinx import fem
+
+    from fenics_membrane import compat
+    s = ShapeSolver(Scene(cells=16, degree=2, w=2.0), COMM)
+    rng = np.random.default_rng(7)
+    X, Y = s.state(), s.state()
+    X.getArray()[:] += rng.standard_normal(X.getLocalSize())
+    Y.getArray()[:] = rng.standard_normal(Y.getLocalSize())
+    u, v = fem.Function(s.W), fem.Function(s.W)
+    for f, V in ((u, X), (v, Y)):
+        f.x.array[: s.n_owned] = V.getArray(readonly=True)[: s.n_owned]
+        f.x.scatter_forward()
+    fields = COMM.allreduce(fem.assemble_scalar(compat.form(ufl.inner(u, v) * ufl.dx)))
+    reals = float(np.dot(s._bcast_reals(X), s._bcast_reals(Y)))
+    assert _close(s.inner(X, Y), fields + reals, 1e-13)
+    assert s.inner(X, Y) == pytest.approx(s.inner(Y, X), rel=1e-14)
+    X.getArray()[0] = np.nan
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        assert np.isnan(s.inner(X, Y))
+
+
 def test_a_parameter_the_scene_fixes_as_an_outcome_is_refused():
     with pytest.raises(InputError, match="outcome"):
         api.branch(Scene(p_ext=-10.0), "reduced-volume", 0.7, 0.6, 0.1)

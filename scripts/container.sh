@@ -5,7 +5,7 @@
 #   bash scripts/container.sh [bookworm|trixie] [--tests | --build-only | --run-only]
 # (bookworm: dolfinx 0.5.2, the default; trixie: 0.9.0). --tests also runs the README's
 # test command inside the image, serial and on 2 ranks (--run-only: the same without the
-# serial tests marked heavy); --build-only stops after the
+# tests marked heavy); --build-only stops after the
 # build, --run-only uses an image built before. The demo's figure and table are kept in
 # results/container-DEBIAN/.
 # Exit status: 0 passed, 3 the demo's check or a test failed inside the image, other
@@ -54,17 +54,19 @@ test -s "$OUT/table1_profiles.png" \
     || { echo "container: the demo wrote no figure in $IMAGE" >&2; exit 3; }
 echo "container: OK (Table 1 reproduced, figure written to $OUT)"
 if [ "$MODE" = --tests ] || [ "$MODE" = --run-only ]; then
-    # --run-only (CI's, after the host ran everything): the serial pass leaves out the tests
+    # --run-only (CI's, after the host ran everything): the serial and MPI passes leave out the tests
     # marked heavy (demos, diagrams, long branches) to fit CI's budget; --tests runs all.
     SELECT="not mpi"
+    SELECT_MPI="mpi"
     if [ "$MODE" = --run-only ]; then
         SELECT="not mpi and not heavy"
-        echo "container: the serial pass leaves out the tests marked heavy (they ran on the host)"
+        SELECT_MPI="mpi and not heavy"
+        echo "container: the serial and MPI passes leave out the tests marked heavy (they ran on the host)"
     fi
     echo "container: running the test suite in $IMAGE"
-    $ENGINE run --rm -e SELECT="$SELECT" "$IMAGE" bash -c 'python3 -c "import dolfinx; print(\"dolfinx\", dolfinx.__version__)" \
+    $ENGINE run --rm -e SELECT="$SELECT" -e SELECT_MPI="$SELECT_MPI" "$IMAGE" bash -c 'python3 -c "import dolfinx; print(\"dolfinx\", dolfinx.__version__)" \
         && python3 -m pytest -q -n 2 -m "$SELECT" tests \
-        && mpirun -n 2 --allow-run-as-root --oversubscribe python3 -m pytest -q -p no:cacheprovider -m mpi tests' \
+        && mpirun -n 2 --allow-run-as-root --oversubscribe python3 -m pytest -q -p no:cacheprovider -m "$SELECT_MPI" tests' \
         || { echo "container: TESTS FAILED in $IMAGE" >&2; exit 3; }
     echo "container: tests passed in $IMAGE"
 fi

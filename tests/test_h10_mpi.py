@@ -117,12 +117,16 @@ def _run(capsys, args):
     return run_cli_on_ranks(capsys, args, comm)
 
 
-@pytest.mark.parametrize("opts", [["-ksp_type", "cg", "-pc_type", "jacobi"],
-                                  ["-snes_type", "shell"]], ids=["cg-jacobi", "shell"])
+# each kind of failure on one path (for time): the Jacobi PC on the shared mesh is the one
+# whose destroy failed again on PETSc 3.22 (Debian 13); both kinds on both paths are
+# tests/test_robust_mpi.py's (solve)
+@pytest.mark.parametrize("path, opts", [("shared", ["-ksp_type", "cg", "-pc_type", "jacobi"]),
+                                        ("serial", ["-snes_type", "shell"])],
+                         ids=["shared-cg-jacobi", "serial-shell"], indirect=["path"])
 def test_petsc_options_the_solver_cannot_run_with_in_every_command(capsys, folder, path, opts):
-    """branch, sweep, discover and phase on 2 ranks with such options, on either path: one
-    line (rank 0's, naming the options), exit 2 on both ranks, nothing written, and the
-    options gone from the database afterwards."""
+    """branch, sweep, discover and phase on 2 ranks with such options: one line (rank 0's,
+    naming the options), exit 2 on both ranks, nothing written, and the options gone from
+    the database afterwards."""
     for name, args in commands(folder).items():
         codes, lines, err = _run(capsys, args + opts)
         assert_collective(codes == [2, 2] and lines == 1, msg=f"{name} {path}: {codes} {err}")

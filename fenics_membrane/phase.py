@@ -213,6 +213,23 @@ def attach_all(points, modes, grading, comm=MPI.COMM_SELF):
 # Phase's search, cheaper than diagram's own (measured in the README: same picks on the
 # benchmark grid).
 SEARCH = {"per_start": 3, "search_every": 2, "rounds": None, "max_it": 20}
+# Each row's diagram steps at most ROW_STEP in Vhat: between grid values further apart it
+# also stops at equal steps (not in the table), so what a row finds does not hang on how
+# coarse the grid is. Measured at rest (P4/48): from 0.8, 0.6, 0.5 the row without these
+# steps has no stomatocyte at 0.5 and its pick there is the prolate; from 0.8, 0.7, 0.6, 0.5
+# it has the stomatocyte (tests/test_phase.py).
+ROW_STEP = 0.1
+
+
+def row_values(vhats, step=None):
+    """The Vhat a row's diagram stops at: the grid's (descending), and equal steps between
+    two of them further apart than step (None: ROW_STEP)."""
+    step = ROW_STEP if step is None else step
+    out = list(vhats[:1])
+    for a, b in zip(vhats, vhats[1:]):
+        n = max(1, math.ceil((a - b) / step - 1e-9))
+        out += [a + (b - a) * k / n for k in range(1, n)] + [b]
+    return out
 
 
 def phase(scene, reduced_volumes, w_values=None, angular_momenta=None, comm=MPI.COMM_WORLD,
@@ -221,7 +238,8 @@ def phase(scene, reduced_volumes, w_values=None, angular_momenta=None, comm=MPI.
     """{"axis", "points": [one dict per (value, Vhat), in grid order], "timing": [per value:
     its rank, branches, CPU seconds of the diagram and of the stability], "carry_sweeps",
     "carry_cpu" (the carry pass between the rows, _carry_sweeps: its sweeps, and its CPU
-    seconds summed over the ranks)} on every rank.
+    seconds summed over the ranks), "row_values" (the Vhat each row's diagram stopped at:
+    row_values)} on every rank.
 
     per_start, search_every, rounds (eigenmode rounds at the first value) and max_it (the
     deflated Newton's iterations) go to diagram.diagram (None: SEARCH's). lazy: stability
@@ -251,7 +269,7 @@ def phase(scene, reduced_volumes, w_values=None, angular_momenta=None, comm=MPI.
         sc = scene.with_(w=v, angular_momentum=None) if axis == "w" or v == 0 else \
             scene.with_(angular_momentum=v, w=scene.w or 1.0)
         t0 = time.process_time()
-        d = diagram.diagram(sc, "reduced_volume", vhats, comm=MPI.COMM_SELF, **opts)
+        d = diagram.diagram(sc, "reduced_volume", row_values(vhats), comm=MPI.COMM_SELF, **opts)
         t1 = time.process_time()
         groups = [[p for b in d["branches"] for p in b["points"]
                    if math.isclose(p.reduced_volume, vh, rel_tol=0, abs_tol=1e-9)]
@@ -279,6 +297,7 @@ def phase(scene, reduced_volumes, w_values=None, angular_momenta=None, comm=MPI.
     for part in comm.allgather(mine):
         table.update(part)
     return {"axis": axis, "values": values, "reduced_volumes": vhats,
+            "row_values": row_values(vhats),
             "search": opts, "lazy": lazy, "carry_sweeps": sweeps, "carry_cpu": carry_cpu,
             "timing": [table[i][1] for i in range(len(values))],
             "points": [row for i in range(len(values)) for row in table[i][0]]}

@@ -65,6 +65,24 @@ def test_w0_line_prolate_oblate_stomatocyte():
     assert got == {0.7: ("prolate", True), 0.62: ("oblate", True), 0.57: ("stomatocyte", True)}
 
 
+def test_a_coarse_grid_row_steps_in_between():
+    """From the grid 0.8, 0.6, 0.5 at rest, the row's diagram also stops at 0.7
+    (phase.ROW_STEP = 0.1), and the line is Seifert's: prolate, oblate, stomatocyte, each
+    stable. Without the step between (ROW_STEP = 0.2) the row has no stomatocyte at 0.5,
+    and its state there is the prolate (P4/48)."""
+    from mpi4py import MPI
+
+    from fenics_membrane import Scene
+    from fenics_membrane import phase as P
+    assert P.row_values([0.8, 0.6, 0.5]) == pytest.approx([0.8, 0.7, 0.6, 0.5], abs=1e-15)
+    assert P.row_values([0.7, 0.65, 0.6]) == [0.7, 0.65, 0.6]
+    ph = P.phase(Scene(cells=48, degree=4), [0.8, 0.6, 0.5], w_values=[0.0],
+                 comm=MPI.COMM_SELF, modes=2)
+    assert len(ph["row_values"]) == 4
+    got = [(p["reduced_volume"], p["class"], p["stable_fixed_w"]) for p in ph["points"]]
+    assert got == [(0.8, "prolate", True), (0.6, "oblate", True), (0.5, "stomatocyte", True)]
+
+
 @pytest.mark.heavy
 def test_the_carry_pass_brings_the_resting_stomatocyte_to_w_1():
     """The rows of a phase diagram are independent diagrams: from Vhat = 0.95 down, the

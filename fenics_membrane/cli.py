@@ -583,7 +583,9 @@ def _outputs(args):
         return [f"{stem}_{part}.{e}" for part in ("profiles", "surface") +
                 (("branch",) if branch else ()) for e in ("png", "pdf")]
     plots = [f"{args.plot}.png", f"{args.plot}.pdf"] if getattr(args, "plot", None) else []
-    return [getattr(args, "json", None), getattr(args, "csv", None)] + plots
+    results = [p for p in (getattr(args, "json", None), getattr(args, "csv", None)) if p]
+    # where a result that fails goes when its file exists (_save): checked up front too
+    return results + plots + [_beside(p) for p in results if os.path.exists(p)]
 
 
 def _save(write, obj, path, ok, comm, say=True):

@@ -234,6 +234,20 @@ def test_a_result_that_failed_does_not_replace_a_file(capsys, tmp_path, good):
     assert not json.loads(other.read_text())["converged"] and any(str(other) in e for e in err)
 
 
+def test_where_a_failed_result_would_go_is_checked_before_the_computation(capsys, tmp_path,
+                                                                          good):
+    """r.json exists and r.not-converged.json is a folder: one line naming it, exit 2,
+    before any solve (it used to solve, then fail to write the failed result)."""
+    path = tmp_path / "r.json"
+    path.write_bytes(good[1].read_bytes())
+    (tmp_path / "r.not-converged.json").mkdir()
+    t0 = time.process_time()
+    code, _, err = main(capsys, "solve", "--reduced-volume", 0.75, "--cells", 16, "--json",
+                        path, "-snes_max_it", 1)
+    one_line(code, err, "r.not-converged.json", "folder")
+    assert time.process_time() - t0 < 1.0 and path.read_bytes() == good[1].read_bytes()
+
+
 @pytest.mark.parametrize("args, words", [
     (["solve", "--reduced-volume", "0.8", "--json", "/nonexistent/x.json"], "no folder"),
     (["branch", "--from", "0.9", "--to", "0.8", "--step", "0.05", "--csv", "/nonexistent/b.csv"],

@@ -31,6 +31,14 @@ from .results import result_of, write_json
 KIND = "diagram"
 
 
+# The searches from the guesses and from the eigenmodes run plain Newton first (as
+# discover does; deflation.search's plain), then deflated. Deflated Newton alone from the
+# guesses was chaotic: at rest over 0.6 .. 0.69 (P4/32) the inner product scaled by
+# 1 + 1e-14 lost every stomatocyte in 4 of 5 tries (tests/test_diagram.py). The searches
+# from the previous solutions stay deflated only (plain Newton there is continuation).
+PLAIN = True
+
+
 def diagram(scene, parameter, values, starts=None, comm=MPI.COMM_WORLD, per_start=3,
             max_branches=24, search_every=0, progress=None, rounds=None, max_it=None,
             generic=False):
@@ -63,7 +71,7 @@ def diagram(scene, parameter, values, starts=None, comm=MPI.COMM_WORLD, per_star
         (lambda: deflation.default_guesses(solver.scene))
     branches = []  # {"points": [Result], "state": X, "alive": bool, "ended": str}
 
-    def search(value, froms, tag, fresh=False):
+    def search(value, froms, tag, fresh=False, plain=False):
         """deflation.search at name = value from froms; each new solution a new branch.
         fresh: deflate only what this search finds (as discover does: deflating the
         continued solutions first changes where Newton from a guess goes, and measured at
@@ -82,7 +90,7 @@ def diagram(scene, parameter, values, starts=None, comm=MPI.COMM_WORLD, per_star
         solver.set_parameter(name, value)
         return deflation.search(solver, deflation.Deflation(solver) if fresh else engine,
                                 froms, per_start, max_branches - len(branches), accept, tag,
-                                max_it=60 if max_it is None else max_it)
+                                max_it=60 if max_it is None else max_it, plain=plain and PLAIN)
 
     bounds = (min(values), max(values))
     folds, halves = [], []
@@ -102,13 +110,13 @@ def diagram(scene, parameter, values, starts=None, comm=MPI.COMM_WORLD, per_star
         _discovered(solver, name, values[0], starts, max_branches, engine, branches, make,
                     progress)
     else:
-        new = search(values[0], guesses(), "the guess")
+        new = search(values[0], guesses(), "the guess", plain=True)
         # and from the unstable m = 0 modes of what it found
         for _ in range(deflation.ROUNDS if rounds is None else rounds):
             if not new:
                 break
             more = deflation.eigenmode_starts(solver, [b["points"][0] for b in branches[-new:]])
-            new = search(values[0], more, "the eigenmode start")
+            new = search(values[0], more, "the eigenmode start", plain=True)
     from .stability import release
     for k, value in enumerate(values[1:], 1):
         release(solver.comm)  # the last value's vectors and factorisations (collective)
@@ -146,7 +154,7 @@ def diagram(scene, parameter, values, starts=None, comm=MPI.COMM_WORLD, per_star
         search(value, previous, "the previous solution of")
         if search_every and k % search_every == 0:
             solver.set_parameter(name, value)
-            search(value, guesses(), "the guess", fresh=True)
+            search(value, guesses(), "the guess", fresh=True, plain=True)
         for i in range(n_before, len(branches)):  # new here: from a fold just before?
             b = branches[i]
             # back toward the start of the range: a branch that appears mid-range comes

@@ -44,6 +44,27 @@ def test_w0_diagram_finds_the_three_families_and_the_stomatocyte_fold(rest):
     assert diagram.count(d, 0.69) == sum(1 for b in d["branches"] if b["ended"] is None)
 
 
+@pytest.mark.parametrize("eps", [1e-14, -1e-14])
+def test_the_search_does_not_hang_on_rounding(rest, monkeypatch, eps):
+    """The inner product scaled by 1 + eps (a change in its last bits, as another BLAS
+    or a different summation order makes): the same branches at 0.6 and the same fold.
+    Without plain Newton first from the guesses (diagram.PLAIN) the search was chaotic
+    here: 4 of 5 such perturbations lost every stomatocyte at 0.6 (9 solutions there fell
+    to 4)."""
+    from fenics_membrane.solver import ShapeSolver
+    inner = ShapeSolver.inner
+    monkeypatch.setattr(ShapeSolver, "inner", lambda self, X, Y: inner(self, X, Y) * (1 + eps))
+    d = diagram.diagram(Scene(cells=32, degree=4), "reduced-volume", [0.6, 0.63, 0.66, 0.69],
+                        comm=MPI.COMM_SELF)
+
+    def at06(d):
+        return sorted((b["class"], round(b["points"][0].p0, 6)) for b in d["branches"]
+                      if abs(b["points"][0].reduced_volume - 0.6) < 1e-9)
+    assert at06(d) == at06(rest)
+    assert [round(f["reduced_volume"], 7) for f in d["folds"]] == \
+        [round(f["reduced_volume"], 7) for f in rest["folds"]]
+
+
 def test_a_saved_diagram_reads_back_and_restarts(rest, tmp_path):
     """save_json then load_json: the same branches, points and folds; a point read back is
     a solution again (Newton from it at its own Vhat takes at most one step)."""

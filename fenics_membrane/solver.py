@@ -738,9 +738,10 @@ class ShapeSolver:
         dot product of the reals; in the solver's units. Every algorithm measures
         distances and steps with it (deflation's line search a million times in a
         discover): one mat-vec by a matrix in the states' layout (the mass matrix, 1 on the
-        reals' diagonal) and two BLAS dots, the fields' summed over the ranks. (The same
-        sums as a dot over the whole state, to the last bit: the deflated searches'
-        outcomes hang on them.)"""
+        reals' diagonal) and two BLAS dots, the fields' summed over the ranks. (The fields'
+        and the reals' dots are summed apart, as before this matrix, which keeps every
+        result to the last bit; one dot over the whole state changed the last bits, and
+        with them which solutions a deflated search from the guesses found: diagram.PLAIN.)"""
         if self._mass is None:
             self._mass = self._inner_matrix()
             self._my = self._mass.createVecLeft()

@@ -253,6 +253,7 @@ def phase(scene, reduced_volumes, w_values=None, angular_momenta=None, comm=MPI.
     axis = "w" if w_values is not None else "angular_momentum"
     values = [float(v) for v in (w_values if w_values is not None else angular_momenta)]
     vhats = sorted({float(v) for v in reduced_volumes}, reverse=True)
+    stops = row_values(vhats)
     opts = {k: (v if v is not None else SEARCH[k]) for k, v in
             (("per_start", per_start), ("search_every", search_every), ("rounds", rounds),
              ("max_it", max_it))}
@@ -269,7 +270,7 @@ def phase(scene, reduced_volumes, w_values=None, angular_momenta=None, comm=MPI.
         sc = scene.with_(w=v, angular_momentum=None) if axis == "w" or v == 0 else \
             scene.with_(angular_momentum=v, w=scene.w or 1.0)
         t0 = time.process_time()
-        d = diagram.diagram(sc, "reduced_volume", row_values(vhats), comm=MPI.COMM_SELF, **opts)
+        d = diagram.diagram(sc, "reduced_volume", stops, comm=MPI.COMM_SELF, **opts)
         t1 = time.process_time()
         groups = [[p for b in d["branches"] for p in b["points"]
                    if math.isclose(p.reduced_volume, vh, rel_tol=0, abs_tol=1e-9)]
@@ -297,7 +298,7 @@ def phase(scene, reduced_volumes, w_values=None, angular_momenta=None, comm=MPI.
     for part in comm.allgather(mine):
         table.update(part)
     return {"axis": axis, "values": values, "reduced_volumes": vhats,
-            "row_values": row_values(vhats),
+            "row_values": stops,
             "search": opts, "lazy": lazy, "carry_sweeps": sweeps, "carry_cpu": carry_cpu,
             "timing": [table[i][1] for i in range(len(values))],
             "points": [row for i in range(len(values)) for row in table[i][0]]}

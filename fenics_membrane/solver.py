@@ -747,9 +747,8 @@ class ShapeSolver:
             self._my = self._mass.createVecLeft()
         self._mass.mult(X, self._my)
         n, m, y = self.n_owned, self._my.getArray(readonly=True), Y.getArray(readonly=True)
-        fields = np.dot(m[:n], y[:n])  # (np.dot: no warning for a failed step's NaN)
-        if self.comm.size > 1:
-            fields = self.comm.allreduce(fields)
+        # (np.dot: no warning for a failed step's NaN)
+        fields = bordering.sum_all(self.comm, [np.dot(m[:n], y[:n])])[0]
         return float(fields + np.dot(self._bcast_reals(self._my), self._bcast_reals(Y)))
 
     def _inner_matrix(self):

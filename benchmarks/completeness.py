@@ -56,7 +56,7 @@ def main(argv=None):
                    help="discover's rotation pass: comma-separated multiples of w (default "
                         "deflation.ROTATION_FACTORS; 'none': no rotation pass)")
     p.add_argument("--no-rest-pass", action="store_true",
-                   help="no rest pass (deflation.REST_PASS), as before it")
+                   help="no rest pass (discover's passes without \"rest\"), as before it")
     p.add_argument("--plain-damped-only", action="store_true",
                    help="the plain solve of each start by deflation's damped Newton only, "
                         "not SNES first (deflation.PLAIN_SNES = False), as before")
@@ -80,6 +80,7 @@ def main(argv=None):
     from mpi4py import MPI
 
     from fenics_membrane import Scene, deflation
+    from fenics_membrane.scene import DISCOVER_PASSES
 
     cache = pathlib.Path(args.scan_cache) if args.scan_cache else None
     if cache and cache.exists():
@@ -101,10 +102,11 @@ def main(argv=None):
         deflation.ROTATION_FACTORS = rotation
     if args.pass_self_intersecting:
         deflation.PASS_SELF_INTERSECTING = True
-    deflation.REST_PASS = not args.no_rest_pass
+    passes = tuple(p for p in DISCOVER_PASSES if not (args.no_rest_pass and p == "rest"))
     deflation.PLAIN_SNES = not args.plain_damped_only
     t0 = time.process_time()
-    found = deflation.discover(scene, max_solutions=args.max_solutions, comm=MPI.COMM_SELF)
+    found = deflation.discover(scene, max_solutions=args.max_solutions, comm=MPI.COMM_SELF,
+                               passes=passes)
     cpu = time.process_time() - t0
     emb = [r for r in found if not (r.self_intersecting or r.crosses_axis)]
     print(f"discover (P{args.degree}, {args.cells} cells): {len(found)} solutions, "

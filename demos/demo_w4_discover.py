@@ -14,7 +14,11 @@
 # by Legendre modes P2, P3, P4 and from generic families (bead chains, waves and
 # ripples of the tangent angle: fenics_membrane/guesses.py), and after each solution
 # that solution is deflated (Farrell, Birkisson and Funke 2015), so that Newton from
-# the same start finds another one. Two of the solutions, continued in Vhat, are the paper's sand
+# the same start finds another one; then Newton runs again from the unstable eigenmodes of
+# each solution, from the resting shapes spun up to w = 4, and from across folds in Vhat.
+# discover's rotation pass (a search at w = 8, for the bead chains whose necks rotation
+# opens at Vhat = 0.48) is left out: at 0.85 it finds nothing new and costs more than
+# the rest together. Two of the solutions, continued in Vhat, are the paper's sand
 # watch (Fig. 7) and first oblique branch (Fig. 8); their tables are printed beside
 # the paper's. Each shape carries its diagnostics: the sand watch's neck closes near
 # Vhat = 0.614.
@@ -35,7 +39,7 @@ tables = paper_tables()
 # The search: every solution deflation finds at Vhat = 0.85, with its energies.
 
 scene = Scene(reduced_volume=0.85, w=4.0, cells=args.cells, degree=args.degree)
-found = discover(scene)
+found = discover(scene, passes=("eigenmodes", "rest", "fold"))
 print(f"{len(found)} distinct solutions at w = 4, Vhat = 0.85:")
 for r in found:
     print(f"  p0 = {r.p0:10.5f}  p_ext = {r.p_ext:10.4f}  H = {r.bending_energy:8.4f}  "

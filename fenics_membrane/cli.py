@@ -33,7 +33,7 @@ import sys
 
 import numpy as np
 
-from .scene import FOUR_PI, PARAMETERS, InputError
+from .scene import DISCOVER_PASSES, FOUR_PI, PARAMETERS, InputError, discover_passes
 
 # Options a command does not use, refused with the reason (and not in its --help).
 UNUSED = {
@@ -325,6 +325,11 @@ def parser():
                    help="stop after this many distinct solutions (default 40)")
     d.add_argument("--per-start", type=int, default=4,
                    help="deflated solves from each start before the next (default 4)")
+    d.add_argument("--passes", default=",".join(DISCOVER_PASSES), metavar="P,...",
+                   help=f"the passes after the search from the starts, of "
+                        f"{', '.join(DISCOVER_PASSES)} (default: all; 'none': the starts "
+                        f"only). The rotation pass (w > 0) costs the most, and finds what "
+                        f"no start at the scene reaches")
     _adapt_flags(d)
     w = sub.add_parser("sweep", help="a grid of (w, Vhat), spread over the MPI ranks",
                        epilog=doc[1])
@@ -523,6 +528,12 @@ def _validate(args, comm):
         if v is not None and not 1 <= v <= LIMITS["max_solutions"]:
             raise InputError(f"--{dest.replace('_', '-')} must lie in [1, "
                              f"{LIMITS['max_solutions']}], got {v}")
+    if getattr(args, "passes", None) is not None:
+        names = [] if args.passes.strip() == "none" else [p.strip() for p in args.passes.split(",")]
+        try:
+            args.passes = discover_passes(names)
+        except ValueError as e:
+            raise InputError(f"--passes: {e}") from None
     nt = getattr(args, "n_theta", None)
     if nt is not None and not 3 <= nt <= LIMITS["n_theta"]:
         raise InputError(f"--n-theta must lie in [3, {LIMITS['n_theta']}], got {nt}")
@@ -1047,7 +1058,8 @@ def _discover(args, scene, comm, quiet):
     else:
         try:
             found = deflation.discover(scene, max_solutions=args.max_solutions,
-                                       per_start=args.per_start, comm=comm, progress=progress)
+                                       per_start=args.per_start, comm=comm, progress=progress,
+                                       passes=args.passes)
         except deflation.Interrupted as e:
             saved = _save(lambda f, path, c: write_json(
                 path, "solutions", lambda: {"solutions": [r.as_dict() for r in f]}, c), e.found,

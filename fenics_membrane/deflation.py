@@ -19,7 +19,7 @@ from mpi4py import MPI
 from petsc4py import PETSc
 
 from . import api, compat, guesses
-from .scene import Scene
+from .scene import DISCOVER_PASSES, Scene, discover_passes
 from .solver import ShapeSolver
 
 
@@ -214,28 +214,32 @@ def default_guesses(scene, generic=False):
 
 
 def discover(scene: Scene, starts=None, max_solutions=40, per_start=4, comm=MPI.COMM_WORLD,
-             progress=None):
+             progress=None, passes=None):
     """Distinct converged solutions at one scene, by deflated Newton from each start.
 
     From each start Newton is run again after every new solution (deflating all found
-    so far) until it fails or per_start solutions came from it; then the eigenmode
-    rounds, the rest pass (rest_starts, w > 0), the rotation pass (rotation_starts, w > 0)
-    and the fold pass (fold_starts).
+    so far) until it fails or per_start solutions came from it; then the passes named in
+    `passes` (None: all of DISCOVER_PASSES, in that order; (): the starts only): the
+    eigenmode rounds, the rest pass (rest_starts, w > 0), the rotation pass
+    (rotation_starts, w > 0) and the fold pass (fold_starts). The rotation pass costs the
+    most (at w = 4, Vhat = 0.85 more than the rest together) and finds what no start at
+    the scene reaches (at Vhat = 0.48 two bead chains: README).
     Returns the Results,
     each with a note naming its start (embedded or not: see self_intersecting and
     crosses_axis). Ctrl-C raises Interrupted, holding the solutions found so far.
     """
     found = []
+    passes = discover_passes(passes)
     try:
         if comm.size == 1:
             return _discover(scene, starts, max_solutions, per_start, comm, progress, found,
-                             rotation_from=starts)
-        return _spread(scene, starts, max_solutions, per_start, comm, progress, found)
+                             passes, rotation_from=starts)
+        return _spread(scene, starts, max_solutions, per_start, comm, progress, found, passes)
     except KeyboardInterrupt:
         raise Interrupted(found) from None
 
 
-def _spread(scene, starts, max_solutions, per_start, comm, progress, found):
+def _spread(scene, starts, max_solutions, per_start, comm, progress, found, passes):
     """On several ranks, as sweep does: each rank runs deflation from its share of the
     starts on its own communicator (on this small 1D problem a solve on one rank is
     faster than on two: discover at Vhat = 0.85, w = 4 took 64 s on 2 ranks against 9 s
@@ -247,8 +251,8 @@ def _spread(scene, starts, max_solutions, per_start, comm, progress, found):
     # the rotation pass: this rank's share of the starts given, or of the generic ones at
     # the faster rotation (as serially)
     _discover(scene, mine, max_solutions, per_start, MPI.COMM_SELF,
-              progress if comm.rank == 0 else None, found, share=(comm.rank, comm.size),
-              rotation_from=given)
+              progress if comm.rank == 0 else None, found, passes,
+              share=(comm.rank, comm.size), rotation_from=given)
     index = {}
     for i, (name, _) in enumerate(starts):
         index.setdefault(name, i)
@@ -510,7 +514,7 @@ def _carried_in_w(w0, other, starts, stops, ds, max_points, bounds, where, comm,
     follow continued in w toward each of stops (within bounds), and the point of each
     branch nearest where it crosses w0."""
     found = []
-    _discover(other, starts, max_solutions, per_start, comm, None, found, passes=False)
+    _discover(other, starts, max_solutions, per_start, comm, None, found, passes=())
     return [(f"{res.klass} p0={res.p0:.6g} {where}, continued in w", near.guess())
             for res in found
             for br in _branches(other, res, "w", stops, ds, max_points, bounds, comm)
@@ -521,8 +525,7 @@ def _carried_in_w(w0, other, starts, stops, ds, max_points, bounds, where, comm,
 # the generic families) solved at rest, w = 0, at the scene's reduced volume, and each
 # embedded solution followed in w by pseudo-arclength up to the scene's w (steps of
 # ROTATION_DS times it, at most REST_MAX_POINTS points); Newton at the scene from each
-# point where its branch crosses the scene's w. False: no rest pass.
-REST_PASS = True
+# point where its branch crosses the scene's w (discover's passes: "rest").
 REST_MAX_POINTS = 400
 
 
@@ -533,7 +536,7 @@ def rest_starts(scene, comm=MPI.COMM_SELF, share=(0, 1), per_start=4, max_soluti
     oblate spheroid nor deflation finds that disc, p0 = -4183; followed from rest it is
     337 points, 5 s). share = (rank, size): this rank's share of the named starts."""
     w0 = scene.w
-    if not REST_PASS or not w0 > 0 or scene.angular_momentum is not None:
+    if not w0 > 0 or scene.angular_momentum is not None:
         return []
     rest = scene.with_(w=0.0)
     mine = default_guesses(rest, generic=False)[share[0]::share[1]]
@@ -542,12 +545,13 @@ def rest_starts(scene, comm=MPI.COMM_SELF, share=(0, 1), per_start=4, max_soluti
                          max_solutions)
 
 
-def _discover(scene, starts, max_solutions, per_start, comm, progress, found, eigenmodes=True,
-              passes=True, share=(0, 1), rotation_from=None):
-    """Deflation from each start in turn, deflating all found so far; then rounds from the
-    unstable m = 0 eigenmodes of the new solutions, until a round finds nothing new; then
-    (with passes) the rest pass (rest_starts), the rotation pass (rotation_starts) and the
-    fold pass (fold_starts) from every embedded solution, each with rounds from what it finds; found fills up.
+def _discover(scene, starts, max_solutions, per_start, comm, progress, found,
+              passes=DISCOVER_PASSES, share=(0, 1), rotation_from=None):
+    """Deflation from each start in turn, deflating all found so far; then, of passes
+    (names of DISCOVER_PASSES), rounds from the unstable m = 0 eigenmodes of the new
+    solutions, until a round finds nothing new; the rest pass (rest_starts), the rotation pass
+    (rotation_starts) and the fold pass (fold_starts) from every embedded solution, each
+    with rounds from what it finds; found fills up.
     rotation_from: the starts discover was given (None: the generic ones), which the
     rotation pass takes at its faster rotation; share: on several ranks (_spread), this
     rank's (rank, size), by which it shares them out as the starts are shared out here."""
@@ -561,7 +565,7 @@ def _discover(scene, starts, max_solutions, per_start, comm, progress, found, ei
         return True
 
     def rounds(new):
-        for _ in range(ROUNDS if eigenmodes and passes else 0):
+        for _ in range(ROUNDS if "eigenmodes" in passes else 0):
             if not new or len(found) >= max_solutions:
                 break
             more = eigenmode_starts(solver, found[-new:])
@@ -570,17 +574,15 @@ def _discover(scene, starts, max_solutions, per_start, comm, progress, found, ei
 
     rounds(search(solver, engine, starts or default_guesses(scene, generic=True), per_start,
                   max_solutions - len(found), accept, plain=True))
-    if not passes:
-        return found
-    if REST_PASS and len(found) < max_solutions:
+    if "rest" in passes and len(found) < max_solutions:
         more = rest_starts(scene, comm, share, per_start)
         rounds(search(solver, engine, more, per_start, max_solutions - len(found), accept,
                       "the rest start", plain=True))
-    if ROTATION_FACTORS and len(found) < max_solutions:
+    if ROTATION_FACTORS and "rotation" in passes and len(found) < max_solutions:
         more = rotation_starts(scene, rotation_from, ROTATION_FACTORS, comm, share, per_start)
         rounds(search(solver, engine, more, per_start, max_solutions - len(found), accept,
                       "the rotation start", plain=True))
-    if FOLD_WINDOW and len(found) < max_solutions:
+    if FOLD_WINDOW and "fold" in passes and len(found) < max_solutions:
         more = fold_starts(scene, list(found), FOLD_WINDOW, comm)
         rounds(search(solver, engine, more, per_start, max_solutions - len(found), accept,
                       "the fold start", plain=True))

@@ -17,6 +17,23 @@ MAX_CELLS, MAX_DEGREE, MAX_UNKNOWNS = 1_000_000, 8, 2_000_000
 PARAMETERS = ("reduced_volume", "w", "rho", "c_kappa", "area", "p_ext", "angular_momentum", "c0",
               "reduced_area_difference", "alpha")
 
+# discover's passes after its search from the starts, in the order they run
+# (fenics_membrane/deflation.py): rounds from the unstable eigenmodes of what each search
+# finds, the rest pass, the rotation pass and the fold pass.
+DISCOVER_PASSES = ("eigenmodes", "rest", "rotation", "fold")
+
+
+def discover_passes(passes):
+    """passes as a tuple of names of DISCOVER_PASSES (None: all of them); ValueError
+    naming an unknown one. A single name may be given as a string."""
+    passes = (DISCOVER_PASSES if passes is None else
+              (passes,) if isinstance(passes, str) else tuple(passes))
+    unknown = [p for p in passes if p not in DISCOVER_PASSES]
+    if unknown:
+        raise ValueError(f"unknown discover pass {unknown[0]!r} (the passes are "
+                         f"{', '.join(DISCOVER_PASSES)})")
+    return passes
+
 
 class InputError(ValueError):
     """Bad input, reported to the user as one line (exit status 2)."""

@@ -55,9 +55,8 @@ def _check(w, vhat, monkeypatch, ripples):
     monkeypatch.setattr(deflation, "SAND_WATCH", ())
     # for time without the rotation pass (which none of these boxes needs; it is checked
     # by test_rotation_pass_reaches_the_crinkled_chains)
-    monkeypatch.setattr(deflation, "ROTATION_FACTORS", ())
     found = deflation.discover(Scene(reduced_volume=vhat, w=w, cells=CELLS, degree=DEGREE),
-                               comm=MPI.COMM_SELF)
+                               comm=MPI.COMM_SELF, passes=("eigenmodes", "rest", "fold"))
     membranes = [r for r in found if not (r.self_intersecting or r.crosses_axis)]
     rows = match(scanned, membranes, w, vhat, CELLS, DEGREE)
     for s, ref, hit in rows:

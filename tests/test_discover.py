@@ -99,6 +99,20 @@ def test_the_sand_watch_branch_ends_where_its_neck_pinches_off(found):
     assert abs(min(p.reduced_volume for p in br.points) - 0.6143) < 1e-3
 
 
+def test_the_passes_only_add_to_the_search_from_the_starts(found):
+    """discover(passes=()) is the search from the starts alone: the first solutions of the
+    whole search, in the same order and to the last digits; every one after them comes from
+    a pass (its note names it). A name not among the passes is refused."""
+    sc = Scene(reduced_volume=0.85, w=4.0, cells=128)
+    alone = discover(sc, starts=default_guesses(sc), passes=())
+    assert 0 < len(alone) < len(found)
+    assert [r.p0 for r in alone] == [r.p0 for r in found[:len(alone)]]
+    assert all("from the start '" in r.notes[0] for r in alone)
+    assert all("from the start '" not in r.notes[0] for r in found[len(alone):])
+    with pytest.raises(ValueError, match="unknown discover pass 'folds'"):
+        discover(sc, starts=default_guesses(sc), passes=("eigenmodes", "folds"))
+
+
 def test_a_start_on_a_found_solution_does_not_find_it_again():
     """Newton from a known solution takes a zero step; deflation must not count it twice."""
     sc = Scene(reduced_volume=0.75, cells=32)

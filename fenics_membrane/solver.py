@@ -748,6 +748,8 @@ class ShapeSolver:
         self._mass.mult(X, self._my)
         n, m, y = self.n_owned, self._my.getArray(readonly=True), Y.getArray(readonly=True)
         # (np.dot: no warning for a failed step's NaN)
+        if self.comm.size == 1:  # the same two dots, without the collectives' copies
+            return float(np.dot(m[:n], y[:n]) + np.dot(m[n:], y[n:]))
         fields = bordering.sum_all(self.comm, [np.dot(m[:n], y[:n])])[0]
         return float(fields + np.dot(self._bcast_reals(self._my), self._bcast_reals(Y)))
 

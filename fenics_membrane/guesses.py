@@ -274,11 +274,20 @@ def random_ripples(count, vhat, area, modes=8, amplitude=0.4, c_kappa=1.0, w=0.0
     ks = np.arange(2, int(modes) + 1)
     out = []
     for _ in range(int(count)):
-        a = rng.uniform(-amplitude, amplitude, len(ks))
-        rip = dict(zip(ks.tolist(), a.tolist()))
-        g = at_reduced_volume(lambda x, rip=rip: ripple_psi(1.5 * x, rip), vhat, area)
-        if g is None:
-            continue
-        k = 1 + float(np.sum(np.abs(a) * ks) / max(np.sum(np.abs(a)), 1e-300))
-        out.append((rip, with_multipliers(g, c_kappa * (2 * math.pi * k / g["L"]) ** 2, w, rho)))
+        rip = dict(zip(ks.tolist(), rng.uniform(-amplitude, amplitude, len(ks)).tolist()))
+        g = rippled(rip, vhat, area, c_kappa, w, rho)
+        if g is not None:
+            out.append((rip, g))
     return out
+
+
+def rippled(ripples, vhat, area, c_kappa=1.0, w=0.0, rho=1.0):
+    """The rippled prolate (ripple_psi) with ripples = {k: a_k} at the given reduced volume
+    and area, with the tension of its ripples' wave number and the virial pressure (see
+    random_ripples); None if its family does not reach vhat."""
+    g = at_reduced_volume(lambda x: ripple_psi(1.5 * x, ripples), vhat, area)
+    if g is None:
+        return None
+    ks, a = np.array(list(ripples), dtype=float), np.array(list(ripples.values()), dtype=float)
+    k = 1 + float(np.sum(np.abs(a) * ks) / max(np.sum(np.abs(a)), 1e-300))
+    return with_multipliers(g, c_kappa * (2 * math.pi * k / g["L"]) ** 2, w, rho)

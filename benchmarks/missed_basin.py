@@ -4,6 +4,7 @@ At w = 4, Vhat = 0.48 discover misses the scan's p0 = 31.704 (its image on disco
 is p0 = 31.961). Its branch in w crosses the rotation pass's w' = 8 (tests/
 test_completeness.py). This takes that crossing, solved at w' on discover's mesh, and
 prints:
+- along its branch in w, how far its coefficients lie outside the rippled starts' boxes;
 - its tangent angle's sine coefficients a_k (psi - pi t = sum_k a_k sin 2 k pi t; a_1 is
   the rippled prolates' elongation), against the box of discover's rippled starts
   (deflation.RIPPLES: a_2 .. a_K uniform in +-amplitude);
@@ -58,8 +59,17 @@ def main(argv=None):
              if t["embedded"] and abs(t["p0"] - 31.704) < 1e-2)
     scene = Scene(reduced_volume=vhat, w=w)
     ref = solve(scene, guesses.from_profile(s["profile"], s["length"], s["p0"], s["p_ext"], w))
-    br = api.arclength(scene, "w", w, 20.0, 0.05, ref, comm=MPI.COMM_SELF, max_points=120,
+    br = api.arclength(scene, "w", w, 20.0, 0.05, ref, comm=MPI.COMM_SELF, max_points=200,
                        bounds=(2.0, 20.0))
+    print(f"its branch in w from p0 = {ref.p0:.6f} at w = 4 (P2/256), every 8th point: how far "
+          f"its a_k lie outside each box of rippled starts (max over k of |a_k| - amplitude)")
+    for p in br.points[::8]:
+        if p.converged:
+            c = coefficients(p.guess())
+            out = [max(max(abs(c[k - 1]) - amp, 0.0) for k in range(2, modes + 1))
+                   for _, modes, amp, _ in deflation.RIPPLES]
+            print(f"  w = {p.w:6.3f}  neck {min(n['r'] for n in p.necks):.3f} R  outside by "
+                  + ", ".join(f"{x:.2f}" for x in out))
     fast = scene.with_(w=a.w)
     crossing = deflation.crossings(br, "w", a.w)
     if not crossing:

@@ -17,8 +17,8 @@
 # the same start finds another one; then Newton runs again from the unstable eigenmodes of
 # each solution, from the resting shapes spun up to w = 4, and from across folds in Vhat.
 # discover's rotation pass (a search at w = 8, for the bead chains whose necks rotation
-# opens at Vhat = 0.48) is left out: at 0.85 it finds nothing new and costs more than
-# the rest together. Two of the solutions, continued in Vhat, are the paper's sand
+# opens at Vhat = 0.48) is left out: at 0.85 it finds nothing new and takes nearly half
+# of the time. Two of the solutions, continued in Vhat, are the paper's sand
 # watch (Fig. 7) and first oblique branch (Fig. 8); their tables are printed beside
 # the paper's. Each shape carries its diagnostics: the sand watch's neck closes near
 # Vhat = 0.614.

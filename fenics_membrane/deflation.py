@@ -222,8 +222,8 @@ def discover(scene: Scene, starts=None, max_solutions=40, per_start=4, comm=MPI.
     `passes` (None: all of DISCOVER_PASSES, in that order; (): the starts only): the
     eigenmode rounds, the rest pass (rest_starts, w > 0), the rotation pass
     (rotation_starts, w > 0) and the fold pass (fold_starts). The rotation pass costs the
-    most (at w = 4, Vhat = 0.85 more than the rest together) and finds what no start at
-    the scene reaches (at Vhat = 0.48 two bead chains: README).
+    most (at w = 4, Vhat = 0.85, P2/64, 25 of 54 s) and finds what no start at the scene
+    reaches (at Vhat = 0.48 two bead chains: README).
     Returns the Results,
     each with a note naming its start (embedded or not: see self_intersecting and
     crosses_axis). Ctrl-C raises Interrupted, holding the solutions found so far.
@@ -549,8 +549,8 @@ def _discover(scene, starts, max_solutions, per_start, comm, progress, found,
               passes=DISCOVER_PASSES, share=(0, 1), rotation_from=None):
     """Deflation from each start in turn, deflating all found so far; then, of passes
     (names of DISCOVER_PASSES), rounds from the unstable m = 0 eigenmodes of the new
-    solutions, until a round finds nothing new; the rest pass (rest_starts), the rotation pass
-    (rotation_starts) and the fold pass (fold_starts) from every embedded solution, each
+    solutions, until a round finds nothing new; the rest pass (rest_starts), the rotation
+    pass (rotation_starts) and the fold pass (fold_starts) from every embedded solution, each
     with rounds from what it finds; found fills up.
     rotation_from: the starts discover was given (None: the generic ones), which the
     rotation pass takes at its faster rotation; share: on several ranks (_spread), this

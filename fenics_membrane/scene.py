@@ -19,7 +19,8 @@ PARAMETERS = ("reduced_volume", "w", "rho", "c_kappa", "area", "p_ext", "angular
 
 # discover's passes after its search from the starts, in the order they run
 # (fenics_membrane/deflation.py): rounds from the unstable eigenmodes of what each search
-# finds, the rest pass, the rotation pass and the fold pass.
+# finds, the rest pass, the rotation pass and the fold pass. (Here, not in deflation.py,
+# so that the CLI checks --passes without importing dolfinx.)
 DISCOVER_PASSES = ("eigenmodes", "rest", "rotation", "fold")
 
 

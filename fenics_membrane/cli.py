@@ -288,6 +288,9 @@ def parser():
     g.add_argument("--generic", action="store_true",
                    help="at the first value, discover's whole search (its generic starts: "
                         "bead chains, waves, sand watches; slower) instead of the named guesses")
+    g.add_argument("--passes", default=None, metavar="P,...",
+                   help="with --generic, discover's passes there (as discover --passes; "
+                        "default: all)")
     _adapt_flags(g)
     g.add_argument("--plot", metavar="STEM",
                    help="draw the diagram (effective energy against the parameter; solid "
@@ -996,6 +999,8 @@ def _diagram(args, api, scene, comm, quiet):
             raise InputError(f"{flag} must be an integer in [1, {LIMITS['max_solutions']}]")
     if args.search_every < 0:
         raise InputError("--search-every must be >= 0")
+    if args.passes is not None and not args.generic:
+        raise InputError("--passes names discover's passes, run only with --generic")
     try:
         scene.with_(**{name: args.stop_value})
     except InputError as e:
@@ -1011,7 +1016,7 @@ def _diagram(args, api, scene, comm, quiet):
     budget = _budget(args)
     d = diagram.diagram(scene, args.parameter, values, comm=comm, per_start=args.per_start,
                         max_branches=args.max_branches, search_every=args.search_every,
-                        progress=progress, generic=args.generic)
+                        progress=progress, generic=args.generic, passes=args.passes)
     if args.adapt is not None:  # every point again on its own adapted mesh
         from . import adapt
         for b in d["branches"]:

@@ -41,7 +41,7 @@ PLAIN = True
 
 def diagram(scene, parameter, values, starts=None, comm=MPI.COMM_WORLD, per_start=3,
             max_branches=24, search_every=0, progress=None, rounds=None, max_it=None,
-            generic=False):
+            generic=False, passes=None):
     """Branches of solutions over values of `parameter` (any name api.branch takes).
 
     rounds: searches from the unstable m = 0 eigenmodes at the first value (None:
@@ -50,7 +50,8 @@ def diagram(scene, parameter, values, starts=None, comm=MPI.COMM_WORLD, per_star
     generic: at the first value, discover's whole search (deflation.discover: its generic
     starts, bead chains, waves of psi, ..., plain Newton first, the eigenmode rounds)
     instead of the named guesses; so the diagram holds every solution discover finds
-    there (tests/test_diagram.py), at discover's cost.
+    there (tests/test_diagram.py), at discover's cost. passes: discover's passes there
+    (deflation.discover; None: all), only with generic.
 
     Returns {"parameter", "values", "branches": [{"points": [Result], "ended": why}],
     "folds": [...]} where a fold entry says between which values a branch ended (a branch
@@ -63,6 +64,8 @@ def diagram(scene, parameter, values, starts=None, comm=MPI.COMM_WORLD, per_star
         raise api.InputError("diagram needs at least one value")
     for v in values:
         scene.with_(**{name: v})  # validated up front (InputError)
+    if passes is not None and not generic:
+        raise api.InputError("passes are discover's, run only with generic")
     solver = api.problem_for(scene, name, values, comm)
     engine = deflation.Deflation(solver)
     make = lambda *a, notes=(): result_of(solver, *a, notes=notes)  # noqa: E731
@@ -108,7 +111,7 @@ def diagram(scene, parameter, values, starts=None, comm=MPI.COMM_WORLD, per_star
     solver.set_parameter(name, values[0])
     if generic:
         _discovered(solver, name, values[0], starts, max_branches, engine, branches, make,
-                    progress)
+                    progress, passes)
     else:
         new = search(values[0], guesses(), "the guess", plain=True)
         # and from the unstable m = 0 modes of what it found
@@ -173,13 +176,14 @@ def diagram(scene, parameter, values, starts=None, comm=MPI.COMM_WORLD, per_star
             "folds": folds}
 
 
-def _discovered(solver, name, value, starts, limit, engine, branches, make, progress):
+def _discovered(solver, name, value, starts, limit, engine, branches, make, progress,
+                passes=None):
     """discover at name = value (on this solver's communicator), each solution it finds
     solved again on the diagram's solver (one Newton step from itself) as a new branch."""
     # discover's own search, limits included (40 solutions: those crossing the axis count
     # there, not here; 4 per start)
     found = deflation.discover(solver.scene, starts, max_solutions=max(limit, 40),
-                               comm=solver.comm)
+                               comm=solver.comm, passes=passes)
     for res0 in found:
         if len(branches) >= limit:
             break

@@ -72,6 +72,9 @@ def test_not_converged_exits_1_and_says_so(tmp_path):
     (["branch", "--from", "0.9", "--to", "0.8", "--step", "0.1", "--p-ext", "3"], "p-ext"),
     (["branch", "--parameter", "w", "--from", "0", "--to", "4", "--step", "1"], "reduced-volume"),
     (["discover", "--reduced-volume", "0.7", "--passes", "fold,rests"], "passes"),
+    (["diagram", "--from", "0.7", "--to", "0.6", "--step", "0.05", "--passes", "fold"], "generic"),
+    (["diagram", "--from", "0.7", "--to", "0.6", "--step", "0.05", "--generic", "--passes",
+      "rotations"], "passes"),
     (["warm", "--degrees", "0"], "degrees"),
     (["warm", "--degrees", "2.5"], "degrees"),
 ])

@@ -144,17 +144,18 @@ def test_load_json_refuses_what_is_not_a_diagram(tmp_path):
             diagram.load_json(str(path))
 
 
-def test_generic_diagram_holds_every_embedded_solution_discover_finds():
+@pytest.mark.parametrize("passes", [None, ()])
+def test_generic_diagram_holds_every_embedded_solution_discover_finds(passes):
     """diagram(generic=True) runs discover's search at its first value: every embedded
     solution discover finds there (from the same starts: the named guesses, at P4/16, for
-    time) is the first point of one of the diagram's branches, and the diagram holds
-    nothing else there."""
+    time; with all its passes, or none) is the first point of one of the diagram's
+    branches, and the diagram holds nothing else there."""
     sc = Scene(cells=16, degree=4, reduced_volume=0.6)
     starts = deflation.default_guesses(sc)
-    found = [r for r in deflation.discover(sc, starts, comm=MPI.COMM_SELF)
+    found = [r for r in deflation.discover(sc, starts, comm=MPI.COMM_SELF, passes=passes)
              if deflation.valid(r, sc) and not r.crosses_axis]
     d = diagram.diagram(sc, "reduced_volume", [0.6, 0.61], starts=starts, comm=MPI.COMM_SELF,
-                        generic=True)
+                        generic=True, passes=passes)
     first = [b["points"][0] for b in d["branches"] if abs(b["points"][0].reduced_volume - 0.6) < 1e-9]
     assert len(found) >= 3
     assert all(any(deflation.same_solution(r, p) for p in first) for r in found)

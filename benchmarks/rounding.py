@@ -32,7 +32,6 @@ def main(argv=None):
     from fenics_membrane.solver import ShapeSolver
 
     inner = ShapeSolver.inner
-    passes = None if args.passes is None else [x for x in args.passes.split(",") if x]
     epss = [float(e) for e in args.eps.split(",")]
     for item in args.scenes.split(","):
         w, vhat = (float(x) for x in item.split(":"))
@@ -42,7 +41,7 @@ def main(argv=None):
             ShapeSolver.inner = (lambda e: lambda self, X, Y: inner(self, X, Y) * (1 + e))(eps)
             t0 = time.process_time()
             try:
-                found = deflation.discover(scene, comm=MPI.COMM_SELF, passes=passes)
+                found = deflation.discover(scene, comm=MPI.COMM_SELF, passes=args.passes)
             finally:
                 ShapeSolver.inner = inner
             emb = sorted((r.p0, len(r.necks)) for r in found

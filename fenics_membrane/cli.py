@@ -532,9 +532,8 @@ def _validate(args, comm):
             raise InputError(f"--{dest.replace('_', '-')} must lie in [1, "
                              f"{LIMITS['max_solutions']}], got {v}")
     if getattr(args, "passes", None) is not None:
-        names = [] if args.passes.strip() == "none" else [p.strip() for p in args.passes.split(",")]
         try:
-            args.passes = discover_passes(names)
+            args.passes = discover_passes(args.passes)
         except ValueError as e:
             raise InputError(f"--passes: {e}") from None
     nt = getattr(args, "n_theta", None)

@@ -219,7 +219,8 @@ def discover(scene: Scene, starts=None, max_solutions=40, per_start=4, comm=MPI.
 
     From each start Newton is run again after every new solution (deflating all found
     so far) until it fails or per_start solutions came from it; then the passes named in
-    `passes` (None: all of DISCOVER_PASSES, in that order; (): the starts only): the
+    `passes` (names, or one comma-separated string as discover --passes takes; None: all
+    of DISCOVER_PASSES, in that order; () or "none": the starts only): the
     eigenmode rounds, the rest pass (rest_starts, w > 0), the rotation pass
     (rotation_starts, w > 0) and the fold pass (fold_starts). The rotation pass costs the
     most (at w = 4, Vhat = 0.85, P2/64, 25 of 54 s) and finds what no start at the scene

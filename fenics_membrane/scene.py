@@ -25,10 +25,12 @@ DISCOVER_PASSES = ("eigenmodes", "rest", "rotation", "fold")
 
 
 def discover_passes(passes):
-    """passes as a tuple of names of DISCOVER_PASSES (None: all of them); ValueError
-    naming an unknown one. A single name may be given as a string."""
-    passes = (DISCOVER_PASSES if passes is None else
-              (passes,) if isinstance(passes, str) else tuple(passes))
+    """passes as a tuple of names of DISCOVER_PASSES; ValueError naming an unknown one.
+    None: all of them; a string: comma-separated names (as discover --passes takes them),
+    "none" for no pass."""
+    if isinstance(passes, str):
+        passes = () if passes.strip() == "none" else [p.strip() for p in passes.split(",")]
+    passes = DISCOVER_PASSES if passes is None else tuple(passes)
     unknown = [p for p in passes if p not in DISCOVER_PASSES]
     if unknown:
         raise ValueError(f"unknown discover pass {unknown[0]!r} (the passes are "

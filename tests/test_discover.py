@@ -8,6 +8,7 @@ from fenics_membrane import Scene, deflation, guesses, points_at, solve
 from fenics_membrane.api import arclength
 from fenics_membrane.solver import ShapeSolver
 from fenics_membrane.deflation import default_guesses, discover, rest_starts
+from fenics_membrane.scene import DISCOVER_PASSES, discover_passes
 
 
 @pytest.fixture(scope="module")
@@ -111,6 +112,9 @@ def test_the_passes_only_add_to_the_search_from_the_starts(found):
     assert all("from the start '" not in r.notes[0] for r in found[len(alone):])
     with pytest.raises(ValueError, match="unknown discover pass 'folds'"):
         discover(sc, starts=default_guesses(sc), passes=("eigenmodes", "folds"))
+    # the CLI's spelling: comma-separated, "none" for no pass
+    assert discover_passes(" fold , eigenmodes") == ("fold", "eigenmodes")
+    assert discover_passes("none") == () and discover_passes(None) == DISCOVER_PASSES
 
 
 def test_a_start_on_a_found_solution_does_not_find_it_again():

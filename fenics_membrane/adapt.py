@@ -312,6 +312,7 @@ def adapt_results(results, scene, tol, comm=MPI.COMM_WORLD, max_cells=MAX_CELLS)
                            else scene.reduced_volume, w=p.w, cells=p.cells, degree=p.degree,
                            grading=0.0)
         res = adapt(here, p, tol, comm=comm, max_cells=max(max_cells, p.cells))
+        res.notes[:0] = [n for n in p.notes if n not in res.notes]  # where it came from
         ok &= res.converged
         out.append(res)
     return out, ok

@@ -258,8 +258,9 @@ def _spread(scene, starts, max_solutions, per_start, comm, progress, found, pass
     for i, (name, _) in enumerate(starts):
         index.setdefault(name, i)
 
-    def start_of(res):
-        return next((index[n] for n in index if f"the start '{n}'" in " ".join(res.notes)), 0)
+    def start_of(res):  # a pass's solution (no start named) after every start's, as serially
+        return next((index[n] for n in index if f"the start '{n}'" in " ".join(res.notes)),
+                    len(starts))
 
     mine = [(start_of(r), k, r.as_dict()) for k, r in enumerate(found)]
     gathered = sorted((t for part in comm.allgather(mine) for t in part),

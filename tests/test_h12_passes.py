@@ -153,8 +153,8 @@ def test_cli_passes_refused_in_one_line_with_nothing_computed(capsys, tmp_path, 
     assert "Traceback" not in err[0]
 
 
-def test_cli_discover_passes_none_json_and_adapt(capsys, tmp_path):
-    """--passes none: a valid result file, every solution from a start; with --adapt too."""
+def test_cli_discover_passes_none_json(capsys, tmp_path):
+    """--passes none: a valid result file, every solution from a start."""
     out = tmp_path / "n.json"
     code, _, err = run_cli(capsys, "discover", "--reduced-volume", "0.6", "--cells", "16",
                            "--degree", "4", "--passes", "none", "--max-solutions", "3",
@@ -163,6 +163,12 @@ def test_cli_discover_passes_none_json_and_adapt(capsys, tmp_path):
     d = json.loads(out.read_text())
     assert d["kind"] == "solutions" and len(d["solutions"]) == 3 == d["embedded"]
     assert all("from the start '" in s["notes"][0] for s in d["solutions"])
+
+
+def test_cli_discover_adapt_keeps_the_note_naming_each_solutions_source(capsys, tmp_path):
+    """discover's Results each carry a note naming their start or pass; --adapt re-solves
+    each (with --passes none too) and keeps that note (else which pass found what is
+    lost)."""
     ad = tmp_path / "a.json"
     code, _, err = run_cli(capsys, "discover", "--reduced-volume", "0.6", "--cells", "16",
                            "--degree", "2", "--passes", "none", "--max-solutions", "2",
@@ -170,18 +176,6 @@ def test_cli_discover_passes_none_json_and_adapt(capsys, tmp_path):
     assert code == 0, err
     sols = json.loads(ad.read_text())["solutions"]
     assert len(sols) == 2 and all(s["converged"] for s in sols)
-
-
-def test_cli_discover_adapt_keeps_the_note_naming_each_solutions_source(capsys, tmp_path):
-    """discover's Results each carry a note naming their start or pass; --adapt re-solves
-    each and should keep that note (else which pass found what is lost)."""
-    ad = tmp_path / "a.json"
-    code, _, err = run_cli(capsys, "discover", "--reduced-volume", "0.6", "--cells", "16",
-                           "--degree", "2", "--passes", "none", "--max-solutions", "2",
-                           "--adapt", "1e-4", "--json", ad)
-    assert code == 0, err
-    sols = json.loads(ad.read_text())["solutions"]
-    assert len(sols) == 2
     assert all("from the start '" in " ".join(s["notes"]) for s in sols)
 
 

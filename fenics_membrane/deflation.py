@@ -18,7 +18,7 @@ import numpy as np
 from mpi4py import MPI
 from petsc4py import PETSc
 
-from . import api, compat, guesses
+from . import api, compat, guesses, limit
 from .scene import DISCOVER_PASSES, Scene, discover_passes
 from .solver import ShapeSolver
 
@@ -222,9 +222,12 @@ def discover(scene: Scene, starts=None, max_solutions=40, per_start=4, comm=MPI.
     `passes` (names, or one comma-separated string as discover --passes takes; None: all
     of DISCOVER_PASSES, in that order; () or "none": the starts only): the
     eigenmode rounds, the rest pass (rest_starts, w > 0), the rotation pass
-    (rotation_starts, w > 0) and the fold pass (fold_starts). The rotation pass costs the
-    most (at w = 4, Vhat = 0.85, P2/64, 25 of 54 s) and finds what no start at the scene
-    reaches (at Vhat = 0.48 two bead chains: README).
+    (rotation_starts, w > 0), the limit pass (limit.starts: the scene's limit shapes,
+    closed components touching at the axis, their necks opened) and the fold pass
+    (fold_starts). The rotation pass costs the most (at w = 4, Vhat = 0.85, P2/64, 25 of
+    54 s) and finds what no start at the scene reaches (at Vhat = 0.48 two bead chains:
+    README); the limit pass is the only one to reach the scan's near-pinched p0 = 31.704
+    there (README, "Completeness").
     Returns the Results,
     each with a note naming its start (embedded or not: see self_intersecting and
     crosses_axis). Ctrl-C raises Interrupted, holding the solutions found so far.
@@ -552,8 +555,9 @@ def _discover(scene, starts, max_solutions, per_start, comm, progress, found,
     """Deflation from each start in turn, deflating all found so far; then, of passes
     (names of DISCOVER_PASSES), rounds from the unstable m = 0 eigenmodes of the new
     solutions, until a round finds nothing new; the rest pass (rest_starts), the rotation
-    pass (rotation_starts) and the fold pass (fold_starts) from every embedded solution, each
-    with rounds from what it finds; found fills up.
+    pass (rotation_starts), the limit pass (limit.starts; each rank its share) and the fold
+    pass (fold_starts) from every embedded solution, each with rounds from what it finds;
+    found fills up.
     rotation_from: the starts discover was given (None: the generic ones), which the
     rotation pass takes at its faster rotation; share: on several ranks (_spread), this
     rank's (rank, size), by which it shares them out as the starts are shared out here."""
@@ -584,6 +588,10 @@ def _discover(scene, starts, max_solutions, per_start, comm, progress, found,
         more = rotation_starts(scene, rotation_from, ROTATION_FACTORS, comm, share, per_start)
         rounds(search(solver, engine, more, per_start, max_solutions - len(found), accept,
                       "the rotation start", plain=True))
+    if "limit" in passes and len(found) < max_solutions:
+        more = limit.starts(scene)[share[0]::share[1]]
+        rounds(search(solver, engine, more, per_start, max_solutions - len(found), accept,
+                      "the limit start", plain=True))
     if FOLD_WINDOW and "fold" in passes and len(found) < max_solutions:
         more = fold_starts(scene, list(found), FOLD_WINDOW, comm)
         rounds(search(solver, engine, more, per_start, max_solutions - len(found), accept,

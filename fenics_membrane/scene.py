@@ -19,9 +19,10 @@ PARAMETERS = ("reduced_volume", "w", "rho", "c_kappa", "area", "p_ext", "angular
 
 # discover's passes after its search from the starts, in the order they run
 # (fenics_membrane/deflation.py): rounds from the unstable eigenmodes of what each search
-# finds, the rest pass, the rotation pass and the fold pass. (Here, not in deflation.py,
-# so that the CLI checks --passes without importing dolfinx.)
-DISCOVER_PASSES = ("eigenmodes", "rest", "rotation", "fold")
+# finds, the rest pass, the rotation pass, the limit pass (fenics_membrane/limit.py) and
+# the fold pass. (Here, not in deflation.py, so that the CLI checks --passes without
+# importing dolfinx.)
+DISCOVER_PASSES = ("eigenmodes", "rest", "rotation", "limit", "fold")
 
 
 def discover_passes(passes):

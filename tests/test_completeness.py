@@ -9,9 +9,11 @@ sand watches (deflation.SAND_WATCH) are left out, and the seeded rippled starts
 (deflation.RIPPLES) are cut to the first 50 draws of the second set at w = 4 and left
 out at w = 0; the rest of the search is discover's own: the named
 starts, the bead chains and the waves of psi with their tensions, plain Newton then
-deflation from each, the eigenmode rounds and the fold pass. At rest a second box holds
-sand watches (p0 = 13.79, 16.41) that no start left here reaches: the fold pass
-(deflation.fold_starts) finds 13.79 from 16.41 through their fold at Vhat = 0.620.
+deflation from each, the eigenmode rounds, the limit pass and the fold pass. At rest a
+second box holds sand watches (p0 = 13.79, 16.41) that no start left here reaches: the
+fold pass (deflation.fold_starts) finds 13.79 from 16.41 through their fold at Vhat =
+0.620. At w = 4 the box about p0 = 31.704 (necks of 0.002 R) holds what only the limit
+pass (fenics_membrane/limit.py) reaches.
 
 The crinkled three-neck chains at w = 4 (p0 = 44.316 and 61.280), which no start at w = 4
 reaches, are one branch in w (a fold at w = 15.21); the rotation pass
@@ -44,8 +46,9 @@ BOXES = {(4.0, 0.48): [{"kappa0": (4.5, 6.5, 11), "p0": (14.0, 19.0, 11),
                        "p_ext": (-58.0, -38.0, 11)}]}
 
 
-def _check(w, vhat, monkeypatch, ripples):
-    scanned = []
+def _check(w, vhat, monkeypatch, ripples, also=()):
+    """also: more scanned solutions to find."""
+    scanned = list(also)
     for box in BOXES[(w, vhat)]:  # the solutions of all boxes, each once
         scanned += [s for s in scan(w, vhat, box=box)[0]
                     if not any(abs(s["p0"] - t["p0"]) <= 1e-8 * max(1, abs(s["p0"])) for t in scanned)]
@@ -56,7 +59,7 @@ def _check(w, vhat, monkeypatch, ripples):
     # for time without the rotation pass (which none of these boxes needs; it is checked
     # by test_rotation_pass_reaches_the_crinkled_chains)
     found = deflation.discover(Scene(reduced_volume=vhat, w=w, cells=CELLS, degree=DEGREE),
-                               comm=MPI.COMM_SELF, passes=("eigenmodes", "rest", "fold"))
+                               comm=MPI.COMM_SELF, passes=("eigenmodes", "rest", "limit", "fold"))
     membranes = [r for r in found if not (r.self_intersecting or r.crosses_axis)]
     rows = match(scanned, membranes, w, vhat, CELLS, DEGREE)
     for s, ref, hit in rows:
@@ -70,7 +73,13 @@ def _check(w, vhat, monkeypatch, ripples):
 
 @pytest.mark.heavy
 def test_discover_finds_the_scanned_solutions_at_w4(monkeypatch):
-    _check(4.0, 0.48, monkeypatch, tuple((50,) + r[1:] for r in deflation.RIPPLES[1:]))
+    # and the neck-pair chain p0 = 31.704, which only the limit pass reaches (the scan's
+    # Newton leaves its box for p0 = 24.526 too, which these cut rippled starts miss)
+    neck_pair = [t for t in scan(4.0, 0.48, box=NECK_PAIR_BOX)[0]
+                 if t["embedded"] and abs(t["p0"] - 31.704) < 1e-2]
+    assert len(neck_pair) == 1
+    _check(4.0, 0.48, monkeypatch, tuple((50,) + r[1:] for r in deflation.RIPPLES[1:]),
+           also=neck_pair)
 
 
 @pytest.mark.heavy
@@ -150,13 +159,15 @@ def test_rotation_pass_reaches_the_crinkled_chains(monkeypatch):
         assert deflation.valid(r, Scene(reduced_volume=vhat, w=w))
 
 
-# The two-neck-pair chain discover misses at w = 4, Vhat = 0.48 (the README's p0 = 31.704,
-# necks of 0.002 R; on discover's mesh its image is p0 = 31.961): a box of the scan.
+# The two-neck-pair chain that only discover's limit pass reaches at w = 4, Vhat = 0.48 (the
+# README's p0 = 31.704, necks of 0.002 R; on discover's mesh its image is p0 = 31.961): a
+# box of the scan (tests/test_limit.py).
 NECK_PAIR_BOX = {"kappa0": (-2.6, -1.4, 7), "p0": (31.0, 32.4, 7), "p_ext": (-148.0, -143.0, 7)}
 
 
 def test_rotation_pass_reaches_the_neck_pair_chain_only_from_its_point_at_8():
-    """Why the rotation pass misses the scan's p0 = 31.704 (issue 15) while its return leg
+    """Why the rotation pass misses the scan's p0 = 31.704 (the limit pass finds it:
+    tests/test_limit.py) while its return leg
     would reach it. The scanned solution, solved in the FEM from its profile on discover's
     mesh (the reference) and followed in w by pseudo-arclength, opens its necks to at most
     0.13 R, at a fold between w = 9.5 and 10.5 (not at w = 8 or 12: the branch never

@@ -10,7 +10,8 @@ from mpi4py import MPI
 from fenics_membrane import Scene, deflation
 from fenics_membrane.scene import DISCOVER_PASSES, InputError, discover_passes
 
-SOURCES = ("the eigenmode start", "the rest start", "the rotation start", "the fold start")
+SOURCES = ("the eigenmode start", "the rest start", "the rotation start", "the limit start",
+           "the fold start")
 
 
 def p0s(found):
@@ -66,29 +67,36 @@ def test_discover_refuses_a_bad_pass_before_any_solve():
 
 @pytest.fixture(scope="module")
 def at_rest():
-    """Vhat = 0.6, w = 0, P4/16, named starts: the fold pass adds two sand watches."""
+    """Vhat = 0.6, w = 0, P4/16, named starts: the fold pass adds two sand watches, the
+    limit pass (before it) those and five more."""
     sc = Scene(reduced_volume=0.6, cells=16, degree=4)
     starts = deflation.default_guesses(sc)
     run = {p: deflation.discover(sc, starts, comm=MPI.COMM_SELF, passes=p)
-           for p in ((), None, ("eigenmodes", "fold"))}
+           for p in ((), None, ("eigenmodes", "fold"), ("eigenmodes", "limit", "fold"))}
     return sc, starts, run
 
 
 def test_rest_and_rotation_do_nothing_at_rest(at_rest):
-    """At w = 0 the rest and rotation passes do nothing: all passes == eigenmodes + fold,
-    to the last digit and in order; and the passes add to the starts (else no test)."""
+    """At w = 0 the rest and rotation passes do nothing: all passes == eigenmodes + limit
+    + fold, to the last digit and in order; and the passes add to the starts (else no
+    test)."""
     _, _, run = at_rest
-    assert p0s(run[None]) == p0s(run[("eigenmodes", "fold")])
+    assert p0s(run[None]) == p0s(run[("eigenmodes", "limit", "fold")])
     alone = run[()]
     assert len(run[None]) > len(alone)
     assert p0s(run[None])[:len(alone)] == p0s(alone)
-    assert sources(run[None]) == {"the fold start"} and not sources(alone)
+    # the limit pass finds the fold pass's two sand watches first, and five more
+    assert sources(run[None]) == {"the limit start"} and not sources(alone)
+    every = p0s(run[None])
+    assert len(every) > len(run[("eigenmodes", "fold")])
+    assert all(any(abs(a - b) < 1e-8 * max(1.0, abs(a)) for b in every)
+               for a in p0s(run[("eigenmodes", "fold")]))
 
 
 def test_fold_alone_names_only_the_fold_start(at_rest):
     sc, starts, run = at_rest
     fold = deflation.discover(sc, starts, comm=MPI.COMM_SELF, passes="fold")
-    assert p0s(fold) == p0s(run[None])
+    assert p0s(fold) == p0s(run[("eigenmodes", "fold")])
     assert sources(fold) == {"the fold start"}
 
 

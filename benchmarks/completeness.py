@@ -57,6 +57,8 @@ def main(argv=None):
                         "deflation.ROTATION_FACTORS; 'none': no rotation pass)")
     p.add_argument("--no-rest-pass", action="store_true",
                    help="no rest pass (discover's passes without \"rest\"), as before it")
+    p.add_argument("--no-limit-pass", action="store_true",
+                   help="no limit pass (discover's passes without \"limit\"), as before it")
     p.add_argument("--plain-damped-only", action="store_true",
                    help="the plain solve of each start by deflation's damped Newton only, "
                         "not SNES first (deflation.PLAIN_SNES = False), as before")
@@ -102,7 +104,8 @@ def main(argv=None):
         deflation.ROTATION_FACTORS = rotation
     if args.pass_self_intersecting:
         deflation.PASS_SELF_INTERSECTING = True
-    passes = tuple(p for p in DISCOVER_PASSES if not (args.no_rest_pass and p == "rest"))
+    passes = tuple(p for p in DISCOVER_PASSES if not (args.no_rest_pass and p == "rest")
+                   and not (args.no_limit_pass and p == "limit"))
     deflation.PLAIN_SNES = not args.plain_damped_only
     t0 = time.process_time()
     found = deflation.discover(scene, max_solutions=args.max_solutions, comm=MPI.COMM_SELF,

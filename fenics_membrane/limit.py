@@ -268,7 +268,8 @@ def _compositions(w, vhat, rho, box):
 def closed_components(kappa0, p0, pe, W):
     """The component profiles shot from poles of curvature kappa0 (arrays, with p0 and
     p_ext, all shot at once), each closed by the circular cap through its end point at
-    r = DELTA with the azimuthal curvature there: [(s, psi, r, kappa)], pole to pole."""
+    r = DELTA with the azimuthal curvature there: [(s, psi, r, kappa)], pole to pole;
+    None for one whose shot (with the finer step) did not come back to the axis."""
     k = np.asarray(kappa0, dtype=float)
     T = shoot(k, p0, pe, W, step=PROFILE_STEP, keep=True)
     s, Y, end = T["path"]
@@ -280,7 +281,10 @@ def closed_components(kappa0, p0, pe, W):
         psi, r, kap = (np.concatenate([[a0], Y[live, d, i]])
                        for d, a0 in ((0, 0.0), (1, 0.0), (2, k[i])))
         pe_, re = end[0, i], end[1, i]
-        curv = math.sin(pe_) / re
+        curv = math.sin(pe_) / re if T["valid"][i] else math.nan
+        if not (math.isfinite(curv) and abs(curv) > 1e-9):
+            out.append(None)
+            continue
         cap = pe_ + t * (math.pi - pe_)
         out.append((np.concatenate([ss, ss[-1] + t * (math.pi - pe_) / curv]),
                     np.concatenate([psi, cap]), np.concatenate([r, np.sin(cap) / curv]),
@@ -317,18 +321,19 @@ def profile(c, w, rho=1.0, neck=NECK, comps=None):
         k = np.array(c["kappa0"])
         comps = closed_components(k, np.full_like(k, c["p0"]), np.full_like(k, c["p_ext"]),
                                   rho * w**2)
+    if any(x is None for x in comps):
+        raise ValueError("a component of the composition does not come back to the axis "
+                         "when shot with the profile's step")
     parts = _parts(c, comps)
     cut = 4 * neck
     S, PSI, R, KK = [], [], [], []
     off = 0.0
     for i, (ss, psi, r, kap) in enumerate(parts):
-        mid = 0.5 * ss[-1]
-        keep = np.ones(len(ss), bool)
-        if i > 0:
-            keep &= ~((ss < mid) & (r < cut))
-        if i < len(parts) - 1:
-            keep &= ~((ss > mid) & (r < cut))
-        ss, psi, r, kap = ss[keep], psi[keep], r[keep], kap[keep]
+        # the runs of samples within r < cut of the part's ends at a neck
+        wide = np.flatnonzero(r >= cut)
+        lo = wide[0] if i > 0 else 0
+        hi = wide[-1] + 1 if i < len(parts) - 1 else len(ss)
+        ss, psi, r, kap = ss[lo:hi], psi[lo:hi], r[lo:hi], kap[lo:hi]
         S.append(ss - ss[0] + off)
         PSI.append(psi)
         R.append(r)
@@ -375,8 +380,11 @@ def starts(scene, box=None):
     first = 0
     for comp in found:
         n = len(comp["kappa0"])
-        prof, L = profile(comp, w_unit, scene.rho, comps=comps[first:first + n])
+        mine = comps[first:first + n]
         first += n
+        if any(c is None for c in mine):
+            continue
+        prof, L = profile(comp, w_unit, scene.rho, comps=mine)
         if not embedded(prof):
             continue
         unit = {"s": prof["s"] * R, "psi": prof["psi"], "r": prof["r"] * R,

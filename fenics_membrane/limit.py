@@ -33,15 +33,15 @@ equations
 as many as the unknowns. They are solved by Newton's method (all starts at once, a
 finite-difference Jacobian) from the points of a grid (BOX) of (p0, p_ext) where the
 closure roots in k (sign changes of h between neighbours of similar area) compose to
-within START_TOL of the area and volume. The necks condition of the limit (Fourcade et
-al.'s, the mean curvatures at a neck summing to zero) is not imposed: it holds only at
-the pinch itself, while a start is wanted for the shapes near it.
+within START_TOL of the area and volume. The neck condition of the limit (Fourcade et
+al.'s: the total curvatures of the two poles at a neck sum to c0 = 0) is not imposed: it
+holds only at the pinch itself, while a start is wanted for the shapes near it.
 
 Starts. Each composition's profile (each component shot again with a finer step,
 closed by a circular cap, the parts joined at the axis) has its necks opened to catenoids
 of waist NECK R (mean curvature zero); those that pass through themselves are left out
 (the limit of embedded shapes does not), the others go to the FEM as guesses. At w = 4,
-Vhat = 0.48: 146 compositions, 62 starts, about 15 s CPU in all (README). Only the plain
+Vhat = 0.48: 146 compositions, 62 starts, about 12 s CPU in all (README). Only the plain
 Helfrich scenes at fixed volume and w are composed (c0 = 0, no area difference, p_ext
 and angular_momentum not fixed, c_kappa > 0): the shooting has the plain shape equation;
 for the others `starts` returns none.

@@ -53,7 +53,7 @@ import math
 
 import numpy as np
 
-from . import diagnostics
+from . import diagnostics, guesses
 
 # Where a shot is taken to have come back to the axis (times R)
 DELTA = 0.05
@@ -355,9 +355,8 @@ def profile(c, w, rho=1.0, neck=NECK, comps=None):
 def embedded(prof):
     """Whether a profile {s, psi, r} (its necks opened) does not pass through itself: the
     limit of embedded shapes does not (its parts touch at the necks only)."""
-    s, psi = prof["s"], prof["psi"]
-    z = np.concatenate([[0.0], np.cumsum(0.5 * (np.sin(psi[1:]) + np.sin(psi[:-1]))
-                                         * np.diff(s))])
+    s = prof["s"]
+    z = guesses._cumulative(np.sin(prof["psi"]), s)  # z_s = sin psi
     return not diagnostics.shape_report({"s": s, "r": prof["r"], "z": z}, 1.0,
                                         max_points=EMBEDDED_POINTS)["self_intersecting"]
 
@@ -365,11 +364,10 @@ def embedded(prof):
 def starts(scene, box=None):
     """(label, guess) pairs: the scene's limit shapes (compositions), necks opened; none
     for a scene this module does not compose (composable)."""
-    from . import guesses
     if not composable(scene):
         return []
-    R, c = scene.radius, scene.c_kappa
-    w_unit = scene.w * R**2 / math.sqrt(c)  # rho w^2 R^4 / c = (w R^2)^2 rho / c
+    R, bend = scene.radius, scene.c_kappa
+    w_unit = scene.w * R**2 / math.sqrt(bend)  # rho w^2 R^4 / c_kappa
     found = compositions(w_unit, scene.reduced_volume, scene.rho, box)
     # every component of every composition shot at once
     k = np.array([x for c in found for x in c["kappa0"]])
@@ -389,8 +387,8 @@ def starts(scene, box=None):
             continue
         unit = {"s": prof["s"] * R, "psi": prof["psi"], "r": prof["r"] * R,
                 "kappa": prof["kappa"] / R}
-        label = (f"limit shape {comp['arrangement']} p0={comp['p0'] * c / R**2:.6g} "
+        label = (f"limit shape {comp['arrangement']} p0={comp['p0'] * bend / R**2:.6g} "
                  f"(kappa0 {', '.join(f'{k / R:.4g}' for k in comp['kappa0'])})")
-        out.append((label, guesses.from_profile(unit, L * R, comp["p0"] * c / R**2,
-                                                comp["p_ext"] * c / R**3, scene.w)))
+        out.append((label, guesses.from_profile(unit, L * R, comp["p0"] * bend / R**2,
+                                                comp["p_ext"] * bend / R**3, scene.w)))
     return out

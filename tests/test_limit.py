@@ -43,7 +43,10 @@ def test_only_the_plain_helfrich_scenes_at_fixed_volume_are_composed():
         assert not limit.composable(sc) and limit.starts(sc, box=BOX) == []
 
 
-def _scanned_neck_pair_chain():
+@pytest.fixture(scope="module")
+def neck_pair_chain():
+    """The scan's p0 = 31.704 at (4, 0.48), scanned once for the tests that use it."""
+    pytest.importorskip("scipy")
     sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent.parent / "benchmarks"))
     sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent))
     from scan import scan
@@ -52,14 +55,13 @@ def _scanned_neck_pair_chain():
                 if t["embedded"] and abs(t["p0"] - 31.704) < 1e-2)
 
 
-def test_the_scanned_neck_pair_chain_is_near_its_limit_shape():
+def test_the_scanned_neck_pair_chain_is_near_its_limit_shape(neck_pair_chain):
     """The scan's p0 = 31.704 (an up-down symmetric solution of the scan's own shooting,
     necks of 0.002 R) is, but for its necks, a pear-like end, a squat middle piece and the
     end's mirror image: among the compositions found there is an X + Y + X' whose p0 and
     p_ext lie within 0.2% of the scan's, whose X has the scan's pole curvature within 2%,
     and whose X and Y have the areas of the scan's pieces between its necks within 1%."""
-    pytest.importorskip("scipy")
-    s = _scanned_neck_pair_chain()
+    s = neck_pair_chain
     prof = s["profile"]
     necks = [i for i in range(1, len(prof["r"]) - 1) if prof["r"][i] < 0.01
              and prof["r"][i] <= prof["r"][i - 1] and prof["r"][i] <= prof["r"][i + 1]]
@@ -78,16 +80,15 @@ def test_the_scanned_neck_pair_chain_is_near_its_limit_shape():
         assert abs(A / area - 1) < 1e-2
 
 
-def test_the_limit_pass_finds_the_neck_pair_chain():
+def test_the_limit_pass_finds_the_neck_pair_chain(neck_pair_chain):
     """From the limit shape's start (its necks opened) Newton on discover's mesh (P2, 256
     cells) lands on the scan's solution's image there (the FEM solved from the scanned
     profile: p0 = 31.961, the neck unresolved); and that solution, adapted
     (fenics_membrane/adapt.py, P4 to 1e-8), is the scan's own: p0 = 31.704242 to 1e-6."""
-    pytest.importorskip("scipy")
     from fenics_membrane import deflation, guesses, solve
     from fenics_membrane.adapt import adapt
     from fenics_membrane.solver import ShapeSolver
-    s = _scanned_neck_pair_chain()
+    s = neck_pair_chain
     scene = Scene(reduced_volume=VHAT, w=W, cells=256, degree=2)
     ref = solve(scene, guesses.from_profile(s["profile"], s["length"], s["p0"], s["p_ext"], W))
     assert ref.converged

@@ -39,8 +39,9 @@ import pathlib
 
 from mpi4py import MPI
 
-from fenics_membrane import Scene, plotting
-from fenics_membrane.transitions import pear_line_across, plot, transition_lines
+from fenics_membrane import Scene
+from fenics_membrane.io import plotting
+from fenics_membrane.studies.transitions import pear_line_across, plot, transition_lines
 
 parser = argparse.ArgumentParser(description="ADE phase diagram: transition lines in (v, Da0)")
 parser.add_argument("--alpha", type=float, default=1.4, help="ADE stiffness (default 1.4)")

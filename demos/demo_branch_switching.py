@@ -10,7 +10,7 @@
 # # Branch switching: the up-down asymmetric dumbbells of Fig. 5's branch (w = 4)
 #
 # Along a branch of equilibria the m = 0 second variation at fixed w (the stability
-# operator for axisymmetric perturbations, fenics_membrane/stability.py) is the Jacobian of
+# operator for axisymmetric perturbations, fenics_membrane/algorithms/stability.py) is the Jacobian of
 # the equilibrium problem restricted to axisymmetric shapes. Where one of its eigenvalues
 # crosses zero the number of negative eigenvalues (the m = 0 index) changes, and the
 # branch either turns back (a fold) or meets another branch. When the shape is up-down
@@ -19,7 +19,7 @@
 # symmetry-breaking pitchfork.
 #
 # This demo follows Fig. 5's dumbbell branch at w = 4 through Vhat = 0.6184, where that
-# happens (fenics_membrane/bifurcation.py: branch_points), starts the new branch from the
+# happens (fenics_membrane/studies/bifurcation.py: branch_points), starts the new branch from the
 # solution plus and minus eps times the null vector (switch), follows both halves by
 # arclength continuation (follow), and prints them beside the symmetric branch. Near the
 # pitchfork the asymmetry a of the new shapes obeys the normal form a^2 ~ (Vhat* - Vhat).
@@ -29,8 +29,9 @@ import pathlib
 
 import numpy as np
 
-from fenics_membrane import Scene, branch, plotting, solve
-from fenics_membrane import bifurcation as bif
+from fenics_membrane import Scene, branch, solve
+from fenics_membrane.io import plotting
+from fenics_membrane.studies import bifurcation as bif
 
 parser = argparse.ArgumentParser(description="the pitchfork of Fig. 5's branch and its "
                                              "asymmetric pair")
@@ -87,7 +88,7 @@ for p, q in zip(plus.points, minus.points):
 
 # ## At Vhat = 0.60
 #
-# Issue 15's scratch script (a dense SVD of the Jacobian and a step along its null
+# An independent dense computation (an SVD of the Jacobian and a step along its null
 # vector) gave p0 = 11.80 on the asymmetric branch at 0.60. The symmetric dumbbell of the
 # same Vhat has a lower effective energy F = H - (w^2/2) I: the pitchfork is subcritical
 # (the asymmetric pair exists on the side where the symmetric shape is m = 0 stable, and
@@ -97,7 +98,7 @@ nearest = min(plus.points, key=lambda p: abs(p.reduced_volume - 0.60))
 a = solve(w4.with_(reduced_volume=0.60), guess=nearest)
 s = [p for p in sym.points if abs(p.reduced_volume - 0.60) < 1e-9][0]
 if a.converged and bif.asymmetry(a) > bif.ASYMMETRY_MIN:
-    print(f"\nVhat = 0.60: asymmetric p0 = {a.p0:.8f} (scratch script: 11.80), p_ext = "
+    print(f"\nVhat = 0.60: asymmetric p0 = {a.p0:.8f} (dense null-vector step: 11.80), p_ext = "
           f"{a.p_ext:.8f}, F = {a.effective_energy:.6f}")
     print(f"             symmetric  p0 = {s.p0:.8f}, p_ext = {s.p_ext:.8f}, F = "
           f"{s.effective_energy:.6f}")

@@ -39,8 +39,10 @@ import pathlib
 import numpy as np
 from scipy.optimize import brentq
 
-from fenics_membrane import Scene, guesses, plotting, solve
-from fenics_membrane.api import arclength
+from fenics_membrane import Scene, solve
+from fenics_membrane.geometry import guesses
+from fenics_membrane.io import plotting
+from fenics_membrane.studies.drivers import arclength
 
 parser = argparse.ArgumentParser(description="SC budding: the neck condition of the limit shapes")
 parser.add_argument("--cells", type=int, default=512)
@@ -113,7 +115,7 @@ for j, i in enumerate(rows):
 # The rate: a least-squares fit of log(residual) against log(neck) over the narrow necks
 # (below 0.05), and the residual extrapolated to a closed neck by a quadratic in the neck
 # radius fitted there; the same for p0 + c0^2/2 (two spheres that share p0 and p_ext have
-# p0 = c0^2/2 - c0 (1/R1 + 1/R2) by the sphere's balance in README, so the neck condition
+# p0 = c0^2/2 - c0 (1/R1 + 1/R2) by the sphere's balance (docs/models.md), so the neck condition
 # is p0 = -c0^2/2, a check that does not measure the radii; the c0/2 form would be p0 = 0).
 
 small = neck < 0.05

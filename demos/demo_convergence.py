@@ -22,7 +22,7 @@ import math
 import pathlib
 
 from fenics_membrane import Scene, solve
-from fenics_membrane import plotting
+from fenics_membrane.io import plotting
 
 parser = argparse.ArgumentParser(description="observed orders of p0 and p_ext")
 parser.add_argument("--vhat", type=float, default=0.75)

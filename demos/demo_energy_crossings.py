@@ -22,9 +22,11 @@
 import argparse
 import pathlib
 
-from fenics_membrane import Scene, branch, guesses, plotting, solve
-from fenics_membrane.api import arclength
-from fenics_membrane.energy import crossings
+from fenics_membrane import Scene, branch, solve
+from fenics_membrane.geometry import guesses
+from fenics_membrane.io import plotting
+from fenics_membrane.studies.drivers import arclength
+from fenics_membrane.studies.energy import crossings
 
 parser = argparse.ArgumentParser(description="energy crossings of the w = 0 branches")
 parser.add_argument("--cells", type=int, default=48)

@@ -22,7 +22,8 @@
 import argparse
 import pathlib
 
-from fenics_membrane import Result, Scene, branch, plotting
+from fenics_membrane import Result, Scene, branch
+from fenics_membrane.io import plotting
 
 parser = argparse.ArgumentParser(description="Fig. 3: the oblate-biconcave branch at w = 4")
 parser.add_argument("--cells", type=int, default=256)

@@ -26,7 +26,8 @@ import pathlib
 
 import numpy as np
 
-from fenics_membrane import Scene, branch, paper_tables, plotting
+from fenics_membrane import Scene, branch, paper_tables
+from fenics_membrane.io import plotting
 
 parser = argparse.ArgumentParser(description="Fig. 4: the disc branch continued in w")
 parser.add_argument("--cells", type=int, default=64)

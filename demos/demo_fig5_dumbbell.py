@@ -25,7 +25,7 @@ import pathlib
 import numpy as np
 
 from fenics_membrane import Scene, branch, paper_tables, points_at
-from fenics_membrane import plotting
+from fenics_membrane.io import plotting
 
 parser = argparse.ArgumentParser(description="Fig. 5: the first dumbbell branch at w = 4")
 parser.add_argument("--cells", type=int, default=256)

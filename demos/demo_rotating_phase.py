@@ -16,7 +16,7 @@
 #     E_J = H + J^2 / (2 I),      H = c_kappa/2 int kappa^2 dA,
 #
 # at fixed area and volume, and a state is stable when E_J rises in every direction at
-# fixed J (fenics_membrane/stability.py: the second variation in each Fourier mode
+# fixed J (fenics_membrane/algorithms/stability.py: the second variation in each Fourier mode
 # m = 0 .. M; m > 0 breaks the axial symmetry). At each (J, Vhat) of a grid, `phase`
 # finds the axisymmetric equilibria (one deflated-continuation diagram over Vhat per J,
 # from the largest Vhat down, then a carry pass that continues each grid point's state
@@ -30,7 +30,9 @@ import pathlib
 
 from mpi4py import MPI
 
-from fenics_membrane import Scene, phase, plotting
+from fenics_membrane import Scene
+from fenics_membrane.studies import phase
+from fenics_membrane.io import plotting
 
 
 def floats(text):

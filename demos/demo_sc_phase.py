@@ -28,8 +28,9 @@ import pathlib
 
 from mpi4py import MPI
 
-from fenics_membrane import Scene, plotting
-from fenics_membrane.transitions import pear_line, plot, transition_lines
+from fenics_membrane import Scene
+from fenics_membrane.io import plotting
+from fenics_membrane.studies.transitions import pear_line, plot, transition_lines
 
 parser = argparse.ArgumentParser(description="SC phase diagram: transition lines in (v, c0)")
 parser.add_argument("--c0", default="-0.4,-0.3,-0.2,-0.1,0,0.1,0.2,0.3,0.4,0.5,0.6,0.7,0.8",
@@ -53,7 +54,7 @@ res = transition_lines(Scene(cells=args.cells, degree=args.degree), "c0", c0s, l
 # The pear line: where the prolate branch, followed down from v = 0.99, meets its first
 # up-down odd pitchfork (a continuous transition to the pears, located by the m = 0
 # index, bifurcation.branch_points). At c0 = 0 there is none (its odd eigenvalue stays
-# above 24, benchmarks/pear.py); it starts between c0 R0 = 2.1 and 2.2.
+# above 24, benchmarks/accuracy/pear.py); it starts between c0 R0 = 2.1 and 2.2.
 
 pears = pear_line(Scene(cells=args.cells, degree=args.degree), "c0",
                   [float(c) for c in args.pear_c0.split(",") if c.strip()], comm=comm)

@@ -13,11 +13,11 @@
 # important open question". This demo answers it for the paper's branches: for each point
 # it computes the second variation of the Lagrangian for the Fourier modes
 # cos(m theta), m = 0..4, at fixed angular velocity w and at fixed angular momentum J,
-# and counts the unstable directions (fenics_membrane/stability.py).
+# and counts the unstable directions (fenics_membrane/algorithms/stability.py).
 #
 # A free membrane conserves J and dissipates energy, so it settles in a local minimum of
 # $E_J = H + \frac12 J\cdot I^{-1} J$ at fixed area A, volume V and J
-# (fenics_membrane/stability.py); a membrane driven at a given rate minimises
+# (fenics_membrane/algorithms/stability.py); a membrane driven at a given rate minimises
 # $F_w = H - \frac{w^2}{2} I_{zz}$ at fixed A and V. Both have the paper's equilibria
 # as stationary points; their second variations differ by rank-one terms for m = 0, 1.
 # With $\phi = u(s)\cos m\theta$ the normal displacement and the project's signs,
@@ -34,9 +34,12 @@
 import argparse
 import pathlib
 
-from fenics_membrane import Scene, api, branch, guesses, plotting, solve
-from fenics_membrane.deflation import discover
-from fenics_membrane.stability import attach, zero_crossing
+from fenics_membrane import Scene, branch, solve
+from fenics_membrane.studies import drivers
+from fenics_membrane.io import results, plotting
+from fenics_membrane.geometry import guesses
+from fenics_membrane.studies.discover import discover
+from fenics_membrane.studies.spectra import attach, zero_crossing
 
 parser = argparse.ArgumentParser(description="stability of the paper's branches, m = 0..4")
 parser.add_argument("--cells", type=int, default=32)
@@ -61,7 +64,7 @@ prolate = branch(scene, "reduced_volume", 0.95, 0.40, h / 2, guess="prolate")
 branches["w = 0 prolate/dumbbell"] = prolate
 at59 = scene.with_(reduced_volume=0.59)
 stoma = solve(at59, guess=guesses.sphere_harmonics({2: -0.2, 3: 0.2}, scene.area))
-branches["w = 0 stomatocyte"] = api.arclength(at59, "reduced_volume", 0.59, 0.8, 0.01,
+branches["w = 0 stomatocyte"] = drivers.arclength(at59, "reduced_volume", 0.59, 0.8, 0.01,
                                               guess=stoma, bounds=(0.5, 0.8))
 
 # At w = 4: Fig. 3 (the oblate-biconcave branch, down to just above its
@@ -77,7 +80,7 @@ if not args.quick:
     spun = branch(scene.with_(reduced_volume=0.48), "w", 0, 4, 0.5, guess=at48).points[-1]
     down = branch(w4.with_(reduced_volume=0.48), "reduced_volume", 0.48, 0.36, h, guess=spun)
     up = branch(w4.with_(reduced_volume=0.48), "reduced_volume", 0.48, 0.63, h / 2, guess=spun)
-    fig5 = api.Branch("reduced_volume", up.completed and down.completed,
+    fig5 = results.Branch("reduced_volume", up.completed and down.completed,
                       down.points[::-1] + up.points[1:])
     branches["w = 4 Fig. 5 dumbbell"] = fig5
     at85 = w4.with_(reduced_volume=0.85)
@@ -88,7 +91,7 @@ if not args.quick:
         below = branch(at85, "reduced_volume", 0.85, lo, h, guess=r)
         above = branch(at85, "reduced_volume", 0.85, hi, h, guess=r) if hi > 0.85 else None
         pts = below.points[::-1] + (above.points[1:] if above else [])
-        branches[name] = api.Branch("reduced_volume", True, pts)
+        branches[name] = results.Branch("reduced_volume", True, pts)
 
 # And Fig. 4's disc (the oblate shape at Vhat = 0.51) spun up from w = 0 to 4, a branch in w.
 

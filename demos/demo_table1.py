@@ -38,7 +38,8 @@ import pathlib
 
 import numpy as np
 
-from fenics_membrane import Scene, paper_tables, plotting, points_at
+from fenics_membrane import Scene, paper_tables, points_at
+from fenics_membrane.io import plotting
 
 # The discretisation can be coarsened for a quick run (the tests do so).
 

@@ -12,7 +12,7 @@
 # The paper found its w = 4 branches by trying initial guesses. Here deflation does
 # the search: at Vhat = 0.85, Newton is run from spheroids, from the sphere perturbed
 # by Legendre modes P2, P3, P4 and from generic families (bead chains, waves and
-# ripples of the tangent angle: fenics_membrane/guesses.py), and after each solution
+# ripples of the tangent angle: fenics_membrane/geometry/guesses.py), and after each solution
 # that solution is deflated (Farrell, Birkisson and Funke 2015), so that Newton from
 # the same start finds another one; then Newton runs again from the unstable eigenmodes of
 # each solution, from the resting shapes spun up to w = 4, and from across folds in Vhat.
@@ -26,8 +26,9 @@
 import argparse
 import pathlib
 
-from fenics_membrane import Scene, paper_tables, plotting, points_at
-from fenics_membrane.deflation import discover
+from fenics_membrane import Scene, paper_tables, points_at
+from fenics_membrane.io import plotting
+from fenics_membrane.studies.discover import discover
 
 parser = argparse.ArgumentParser(description="w = 4: deflation at Vhat = 0.85, Figs. 7 and 8")
 parser.add_argument("--cells", type=int, default=128)

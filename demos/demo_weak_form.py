@@ -58,7 +58,9 @@ from dolfinx.fem.petsc import assemble_matrix, assemble_vector
 from mpi4py import MPI
 from petsc4py import PETSc
 
-from fenics_membrane import Scene, compat, guesses, paper_tables, solve
+from fenics_membrane import Scene, paper_tables, solve
+from fenics_membrane.core import compat
+from fenics_membrane.geometry import guesses
 from fenics_membrane import forms
 
 parser = argparse.ArgumentParser(description="the mixed weak form, built and solved by hand")

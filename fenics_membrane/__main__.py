@@ -1,6 +1,6 @@
 import sys
 
-from . import startup
+from .core import startup
 
 startup.init_mpi()  # noqa: E402  (before anything imports mpi4py)
 startup.import_fenics()

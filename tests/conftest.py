@@ -1,4 +1,5 @@
 import contextlib
+import json
 import math
 import os
 import pathlib
@@ -13,7 +14,7 @@ sys.path.insert(0, str(ROOT))
 os.environ["PYTHONPATH"] = os.pathsep.join(filter(None, [str(ROOT), os.environ.get("PYTHONPATH")]))
 
 from fenics_membrane import paper_tables  # noqa: E402
-from fenics_membrane.tables import printed_as, printed_tolerance  # noqa: E402,F401
+from fenics_membrane.references.tables import printed_as, printed_tolerance  # noqa: E402,F401
 
 
 def run_cli(capsys, *args):
@@ -28,21 +29,59 @@ def saved_solve(tmp_path_factory):
     """A converged solve (P2/16 at Vhat = 0.8) and the JSON file it is saved in."""
     from mpi4py import MPI
 
-    from fenics_membrane import Scene, api, solve
+    from fenics_membrane import Scene, solve
+    from fenics_membrane.io import results
     path = tmp_path_factory.mktemp("good") / "good.json"
     res = solve(Scene(reduced_volume=0.8, cells=16), comm=MPI.COMM_SELF)
     assert res.converged
-    api.save_json(res, str(path), MPI.COMM_SELF)
+    results.save_json(res, str(path), MPI.COMM_SELF)
     return res, path
 
 
-# The paper's tables, corrected (fenics_membrane/data/paper_tables.json).
+@pytest.fixture(scope="module")
+def good(tmp_path_factory):
+    """A converged solve (P2/16 at Vhat = 0.8), saved: (the Result, its JSON file)."""
+    return saved_solve(tmp_path_factory)
+
+
+@pytest.fixture(scope="module")
+def good_json(tmp_path_factory):
+    """A converged solve (P2/16 at Vhat = 0.8), saved, as a dict."""
+    return json.loads(saved_solve(tmp_path_factory)[1].read_text())
+
+
+def one_line(code, err, *words):
+    """The CLI refused its input: exit 2, one line on stderr (no traceback) with the words."""
+    assert code == 2, err
+    assert len(err) == 1 and "Traceback" not in err[0], err
+    assert all(w in err[0] for w in words), err
+
+
+def one_error_line(code, err, *words):
+    """The CLI refused its input: exit 2, one line on stderr, the CLI's error line, with the
+    words."""
+    assert code == 2, err
+    assert len(err) == 1 and err[0].startswith("fenics-membrane: error: "), err
+    assert all(w in err[0] for w in words), err
+
+
+def staged_leftovers(folder):
+    """The temporary files of fenics_membrane/io/output.py's staged writes left in folder."""
+    return [n for n in os.listdir(folder) if n.startswith(".fenics-membrane-")]
+
+
+# The paper's tables, corrected (fenics_membrane/references/data/paper_tables.json).
 TABLES = paper_tables()
+
+# The two-neck-pair chain that only discover's limit pass reaches at w = 4, Vhat = 0.48 (the
+# the docs' p0 = 31.704, necks of 0.002 R; on discover's mesh its image is p0 = 31.961): a
+# box of the scan (tests/geometry/test_limit.py, tests/studies/test_discover_completeness.py).
+NECK_PAIR_BOX = {"kappa0": (-2.6, -1.4, 7), "p0": (31.0, 32.4, 7), "p_ext": (-148.0, -143.0, 7)}
 
 
 def matches_printed(ours, printed):
     """ours, printed to the table's digits, is the table's entry: rounded, or truncated
-    (fenics_membrane.tables.printed_as)."""
+    (fenics_membrane.references.tables.printed_as)."""
     return printed_as(ours, printed) is not None
 
 
@@ -54,9 +93,9 @@ def exact_vhat(printed):
 
 
 if int(os.environ.get("OMPI_COMM_WORLD_SIZE", "1")) > 1:
-    # The MPI suite tests the distributed solve: below fenics_membrane.solver's crossover
+    # The MPI suite tests the distributed solve: below fenics_membrane.core.solver's crossover
     # (SERIAL_BELOW unknowns) a solver on several ranks would solve on rank 0 alone and
-    # share the answer. tests/test_serial_mpi.py tests that path.
+    # share the answer. tests/core/test_ranks.py tests that path.
     from petsc4py import PETSc
     PETSc.Options()["membrane_serial_below"] = 0
 

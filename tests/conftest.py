@@ -164,3 +164,17 @@ def assert_parameter_derivatives(solver, X, names, rtol=1e-7):
         F1.axpy(-1.0, D)
         assert D.norm() > 0, name
         assert F1.norm() <= rtol * D.norm(), (name, F1.norm(), D.norm())
+
+
+def communicate_or_kill(p, timeout, what):
+    """(stdout, stderr) of the subprocess p (started with start_new_session=True, e.g.
+    mpirun); if it has not ended after timeout seconds its whole process group (mpirun and
+    its ranks) is killed and the test fails: `what` hangs."""
+    import signal
+    import subprocess
+    try:
+        return p.communicate(timeout=timeout)
+    except subprocess.TimeoutExpired:
+        os.killpg(p.pid, signal.SIGKILL)
+        p.communicate()
+        pytest.fail(f"{what} hangs")

@@ -56,7 +56,8 @@ def scenes():
 def reach(spec, cells=64, degree=2):
     """A converged solution of the scene on a coarse mesh, by continuation."""
     sc = spec["scene"]
-    base = Scene(w=0.0, c_kappa=sc.c_kappa, cells=cells, degree=degree)
+    # at rest, but the pure fluid (c_kappa = 0, which needs a rotation) at its own w
+    base = Scene(w=0.0 if sc.c_kappa else sc.w, c_kappa=sc.c_kappa, cells=cells, degree=degree)
     if spec["path"] is None:
         return solve(base.with_(reduced_volume=sc.reduced_volume, w=sc.w), spec["guess"], comm=COMM)
     step = 0.01 if spec["guess"] == "prolate" else 0.04

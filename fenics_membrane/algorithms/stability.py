@@ -491,11 +491,11 @@ MIN_NODES = 8
 def scene_of(res, grading=0.0):
     """The scene of a Result (its physics and model, mesh and degree)."""
     from ..core.scene import Scene
-    return Scene(reduced_volume=res.reduced_volume, w=res.w, rho=res.rho, c_kappa=res.c_kappa,
-                 c0=getattr(res, "c0", 0.0), area=res.area, cells=res.cells, degree=res.degree,
-                 grading=grading,
-                 reduced_area_difference=getattr(res, "reference_area_difference", None),
-                 alpha=getattr(res, "alpha", None))
+    return Scene.derived(reduced_volume=res.reduced_volume, w=res.w, rho=res.rho,
+                         c_kappa=res.c_kappa, c0=getattr(res, "c0", 0.0), area=res.area,
+                         cells=res.cells, degree=res.degree, grading=grading,
+                         reduced_area_difference=getattr(res, "reference_area_difference", None),
+                         alpha=getattr(res, "alpha", None))
 
 
 def solver_for(solver, st, res, grading, comm):

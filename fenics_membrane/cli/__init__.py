@@ -23,7 +23,7 @@ import sys
 from ..core.scene import InputError
 from .common import _say
 from .petsc import _APART, _drop_failed_solvers, _one_line, _split_petsc
-from .signals import _on_sigterm
+from .signals import _act_on, _noting, _on_sigterm
 from .validate import _inputs
 
 from .common import _outputs
@@ -78,14 +78,25 @@ def run(argv):
             agree.Free()
 
 
-def console():
+def console(noted=None):
     """The command's entry point: main, then SLEPc and PETSc ended on every rank at once
-    (compat.finalize_petsc: petsc4py's exit could hang one rank)."""
+    (compat.finalize_petsc: petsc4py's exit could hang one rank). A signal in the start-up
+    (MPI_Init, the imports of dolfinx) or at the exit is noted, not raised inside them
+    (signals._noting); one noted in the start-up ends the command after it: exit status
+    130, one line. noted: the signals a caller's own start-up noted (__main__)."""
+    noted = [] if noted is None else noted
+    _noting(noted)
     from mpi4py import MPI
-
-    from ..core import compat
-    code = main()
-    compat.finalize_petsc(MPI.COMM_WORLD)
+    try:
+        from ..core import compat
+        _act_on(noted)
+        code = main()
+        compat.finalize_petsc(MPI.COMM_WORLD)
+    except KeyboardInterrupt:  # in the start-up, or after main
+        _say(MPI.COMM_WORLD, "interrupted")
+        code = 130
+    finally:  # (--help and --version too) the interpreter's exit, MPI_Finalize, from here on
+        _noting([])
     return code
 
 

@@ -8,7 +8,7 @@ from ..algorithms import continuation
 from ..core.scene import InputError
 from ..io import results
 from ..studies import adapt, bifurcation, drivers
-from .common import _budget, _notes, _save, _say, _with_stability
+from .common import _budget, _notes, _save, _stopped, _with_stability
 from .signals import _stop_here
 
 
@@ -62,9 +62,9 @@ def run(args, comm, scene, guess):
         try:
             br = adapt.adapt_branch(br, scene, args.adapt, comm, _budget(args))
         except KeyboardInterrupt:  # the points are converged on their first mesh: save them
-            br.completed = False
             return _interrupted(args, br, comm, f"interrupted in the mesh adaptation: "
                                                 f"{len(br.points)} points (not adapted)")
+    what = "after the last point"  # where an interrupt from here on came
     try:  # from here on the points are computed: an interrupt saves them
         if not quiet:
             if sys.stderr.isatty():
@@ -75,32 +75,36 @@ def run(args, comm, scene, guess):
                 print(fold["note"])
             print(f"branch {'completed' if br.completed else 'NOT completed'}: "
                   f"{len(br.points)} points", flush=True)
+        if getattr(args, "stability", False):
+            what = "in the stability analysis"
         _with_stability(args, br, comm, quiet)
+        if getattr(args, "branch_points", False):
+            what = "in the search for branch points"
         br = _with_branch_points(args, br, scene, comm, quiet)
+        what = "after the last point"
+        _notes(br.points, comm)
+        _stop_here(comm)  # a signal that came after the last safe point
     except KeyboardInterrupt:  # the points are converged: save them, as above
-        return _interrupted(args, br, comm, f"interrupted in the stability analysis: "
-                                            f"{len(br.points)} points", ok=False,
-                            saved_too=" (stability null where not computed)")
-    _notes(br.points, comm)
+        if what == "in the stability analysis":
+            what += f" ({sum(p.stability is not None for p in br.points)} done)"
+        return _interrupted(args, br, comm, f"interrupted {what}: {len(br.points)} points")
     _write_branch(args, br, comm)
     return 0 if br.completed else 1
 
 
-def _write_branch(args, br, comm, say=True, ok=None):
-    """--json and --csv: br's files (beside existing ones unless ok, by default whether br
-    completed); the paths written."""
-    ok = br.completed if ok is None else ok
-    return (_save(results.save_json, br, args.json, ok, comm, say),
-            _save(results.save_csv, br, args.csv, ok, comm, say))
+def _write_branch(args, br, comm):
+    """--json and --csv: br's files (beside existing ones unless br completed)."""
+    for write, path in ((results.save_json, args.json), (results.save_csv, args.csv)):
+        _save(write, br, path, br.completed, comm)
 
 
-def _interrupted(args, br, comm, what, ok=None, saved_too=""):
-    """An interrupted branch: its converged points saved, and one line that says so; exit
-    status 130."""
-    saved = " and ".join(p for p in _write_branch(args, br, comm, False, ok) if p)
-    _say(comm, what + (f" saved to {saved}{saved_too}" if saved
-                       else " (nothing saved: no --json, --csv)"))
-    return 130
+def _interrupted(args, br, comm, what):
+    """An interrupted branch: its converged points saved as a branch not completed (the
+    points whose stability was not computed say so: _with_stability), and one line that
+    says so; exit status 130."""
+    br.completed = False
+    return _stopped(comm, what, [(results.save_json, br, args.json),
+                                 (results.save_csv, br, args.csv)], bool(br.points))
 
 
 def _with_branch_points(args, br, scene, comm, quiet):

@@ -7,8 +7,6 @@ import os
 import re
 import sys
 
-import numpy as np
-
 from ..core.scene import InputError
 from .signals import _stop_here
 
@@ -35,14 +33,34 @@ def _budget(args):
 
 
 def _with_stability(args, obj, comm, quiet):
-    """--stability: attach the second variation's indices and print one line per point."""
+    """--stability: attach the second variation's indices and print one line per point.
+    On an interrupt the point it was at and those after it are marked (_not_computed),
+    and the KeyboardInterrupt goes on."""
     if not getattr(args, "stability", False):
         return
     from ..studies import spectra
-    spectra.attach(obj, args.modes, comm, args.grading, after_point=lambda: _stop_here(comm))
+    points = getattr(obj, "points", [obj])
+    started = [0]  # the points begun: attach calls after_point before each but the first
+
+    def after_point():
+        started[0] += 1
+        _stop_here(comm)
+    try:
+        spectra.attach(obj, args.modes, comm, args.grading, after_point=after_point)
+    except KeyboardInterrupt:
+        _not_computed(points[started[0]:])
+        raise
     if not quiet:
         for res in getattr(obj, "points", [obj]):
             print(spectra.summary(res))
+
+
+def _not_computed(points):
+    """Points whose stability an interrupt left out: stability null, and a note that says
+    why (in the JSON)."""
+    for p in points:
+        p.stability = None
+        p.notes.append("stability: not computed (interrupted)")
 
 
 def _notes(results, comm, limit=12):
@@ -71,22 +89,32 @@ def _notes(results, comm, limit=12):
               file=sys.stderr)
 
 
+def _not_a_membrane(results):
+    """The mark of a line of results (one solution, or a branch's points) none of which is
+    a membrane (Result.embedded): "  [not a membrane: crosses the axis]" (or "intersects
+    itself"); "" where one is."""
+    if any(r.converged and r.embedded for r in results):
+        return ""
+    return "  [not a membrane: " + ("crosses the axis" if any(r.crosses_axis for r in results)
+                                    else "intersects itself") + "]"
+
+
 def _say(comm, text):
     if comm.rank == 0:
         print(f"fenics-membrane: {text}", file=sys.stderr)
 
 
-def api_kind(path):
-    """'branch' or 'solve' for a result file (the error of load for a bad one)."""
+def api_kind(args):
+    """plot and export: 'branch' or 'solve', what args.file holds (see _loaded)."""
     from ..io import results
-    return "branch" if isinstance(results.load(path), results.Branch) else "solve"
+    return "branch" if isinstance(_loaded(args)[0], results.Branch) else "solve"
 
 
 def _outputs(args):
     """The files a command will write, checked before any work."""
     if args.command in ("plot", "export"):
         stem = _stem(args)
-        branch = api_kind(args.file) == "branch"
+        branch = api_kind(args) == "branch"
         if args.command == "export":  # every file, so that none is written if one cannot be
             from ..core import compat
             ext = ("h5", "xdmf") + (("bp",) if compat.has_vtx() else ())
@@ -102,9 +130,13 @@ def _outputs(args):
 
 def _save(write, obj, path, ok, comm, say=True):
     """write(obj, path, comm), or beside path when obj failed and path already exists
-    (and say so, unless say is False). Returns the path written."""
+    (and say so, unless say is False). Returns the path written. A result that may replace
+    a file is not written once a rank was signalled (on several ranks the signal is only
+    marked: _stop_here raises KeyboardInterrupt on every rank)."""
     if not path:
         return None
+    if ok:
+        _stop_here(comm)
     if not ok and comm.bcast(os.path.exists(path) if comm.rank == 0 else None, root=0):
         other = _beside(path)
         if say:
@@ -115,38 +147,66 @@ def _save(write, obj, path, ok, comm, say=True):
     return path
 
 
+def _stopped(comm, what, files, computed=True):
+    """An interrupted run: what it computed saved as a result that is not complete (beside
+    an existing file), files [(write, obj, path)] as _save takes them, and one line that
+    says so; exit status 130. Nothing is written when nothing was computed."""
+    saved = [p for p in (_save(write, obj, path, False, comm, False)
+                         for write, obj, path in files) if p] if computed else []
+    _say(comm, what + (f" saved to {' and '.join(saved)}" if saved else
+                       " (nothing saved: " + ("no output file was given)" if computed
+                                              else "nothing was computed yet)")))
+    return 130
+
+
 def _beside(path):
     from ..io.output import beside
     return beside(path)
 
 
 def _stem(args):
-    """plot and export: the stem of the files written (--out, or the JSON's)."""
-    return args.out or os.path.splitext(args.file)[0]
+    """plot and export: the stem of the files written: --out, or the JSON's name without its
+    extension; an --out that names a folder (ends in / or is one) puts the files in it
+    under the JSON's name (plot s.json --out figs/: figs/s_profiles.png)."""
+    own = os.path.splitext(args.file)[0]
+    if not args.out:
+        return own
+    if args.out.endswith(("/", os.sep)) or os.path.isdir(args.out):
+        return os.path.join(args.out, os.path.basename(own))
+    return args.out
 
 
 def _saved(args):
     """plot and export: the solve or branch in args.file, its points, those that converged
-    (each with a whole profile, what the figures and files draw: a hand-edited file may
-    lack it) and the stem of the files to write."""
+    and the stem of the files to write (see _loaded)."""
+    obj, points, converged = _loaded(args)
+    return obj, points, converged, _stem(args)
+
+
+def _loaded(args):
+    """plot and export: (the solve or branch in args.file, its points, those that
+    converged), read and checked once (results.load, and each converged point with a whole
+    profile, what the figures and files draw: a hand-edited file may lack it), when the
+    arguments are validated, and kept on args."""
+    if getattr(args, "loaded", None) is not None:
+        return args.loaded
     from ..io import results
     obj = results.load(args.file)
-    stem = _stem(args)
     points = obj.points if isinstance(obj, results.Branch) else [obj]
     converged = [p for p in points if p.converged]
     if not converged:
         raise InputError(f"{args.file} holds no converged solution")
+    curves = ("s", "r", "z", "psi", "kappa")  # load checked those present: lists of numbers
     for p in converged:
-        try:
-            n = {np.asarray(p.profile[k], dtype=float).shape for k in ("s", "r", "z", "psi",
-                                                                         "kappa")}
-        except (KeyError, TypeError, ValueError) as e:
-            raise InputError(f"{args.file}: a point's profile is incomplete or not numbers "
-                             f"({type(e).__name__}: {e})") from None
-        if len(n) != 1 or len(n.pop()) != 1:
+        missing = [k for k in curves if k not in p.profile]
+        if missing:
+            raise InputError(f"{args.file}: a point's profile is incomplete or not numbers: "
+                             f"no {', '.join(missing)}")
+        if len({len(p.profile[k]) for k in curves}) != 1:
             raise InputError(f"{args.file}: a point's profile needs s, r, z, psi, kappa of "
                              f"one length")
-    return obj, points, converged, stem
+    args.loaded = obj, points, converged
+    return args.loaded
 
 
 def _wrote(args, comm, written):

@@ -6,7 +6,7 @@ import sys
 from ..algorithms import deflation
 from ..io.results import write_json
 from ..studies import adapt, discover, drivers
-from .common import _budget, _notes, _save, _say
+from .common import _budget, _not_a_membrane, _notes, _save, _say
 
 
 def run(args, comm, scene):
@@ -32,24 +32,27 @@ def run(args, comm, scene):
             _say(comm, f"interrupted: {len(e.found)} solutions found"
                        + (f", saved to {saved}" if saved else ""))
             return 130
+    failed = []
     if args.adapt is not None:  # each on its own adapted mesh; two that become one, once
         found, _ = adapt.adapt_results(found, scene, args.adapt, comm, budget)
-        found = adapt.distinct(found, 10 * args.adapt)
+        # what is counted and listed converged; those that did not adapt are kept apart
+        failed = [r for r in found if not r.converged]
+        found = adapt.distinct([r for r in found if r.converged], 10 * args.adapt)
     embedded = [r for r in found if not (r.self_intersecting or r.crosses_axis)]
     other = len(found) - len(embedded)
     if not quiet:
         if sys.stderr.isatty():
             print(file=sys.stderr)
         for res in found:
-            kind = "" if res in embedded else \
-                "  [not a membrane: " + ("crosses the axis" if res.crosses_axis else
-                                         "intersects itself") + "]"
-            print(res.summary() + kind)
+            print(res.summary() + _not_a_membrane([res]))
         print(f"{len(embedded)} distinct embedded solutions"
               + (f"; {other} more that cross the axis or intersect themselves (solutions of "
-                 f"the equations, not membranes)" if other else ""))
-    _notes(found, comm)
-    _save_found(found, args, comm, bool(embedded), embedded=len(embedded))
+                 f"the equations, not membranes)" if other else "")
+              + (f"; {len(failed)} found did not converge on an adapted mesh (not counted; "
+                 f"the JSON's not_converged)" if failed else ""))
+    _notes(found + failed, comm)
+    _save_found(found, args, comm, bool(embedded), embedded=len(embedded),
+                **({"not_converged": [r.as_dict() for r in failed]} if failed else {}))
     return 0 if embedded else 1
 
 

@@ -20,8 +20,9 @@ written beside it, NAME.not-converged.EXT.
 
 exit status: 0 success; 1 not converged, branch not completed or nothing found (files
 are still written); 2 bad input or an output that cannot be written (one line on
-stderr); 130 interrupted by Ctrl-C or SIGTERM (a branch's converged points are saved
-first).
+stderr); 130 interrupted by Ctrl-C, SIGTERM or SIGUSR1 (what was computed, a branch's
+converged points, a diagram's branches, a phase diagram's rows, is saved first, marked
+incomplete; under mpirun send mpirun SIGUSR1 to stop without its kill 1 s later).
 """
 
 # Options a command does not use, refused with the reason (and not in its --help).

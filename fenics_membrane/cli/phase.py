@@ -6,9 +6,9 @@ import sys
 
 from ..core.scene import InputError, Scene
 from ..studies import phase
-from .common import _figure, _save
+from .common import _figure, _save, _stopped
 from .parser import LIMITS
-from .signals import _stop_here
+from .signals import _signalled, _stop_here
 from .validate import _floats
 
 
@@ -46,24 +46,39 @@ def run(args, comm):
             print(f"\r {axis} = {v:g} done (rank {comm.rank})", end="", file=sys.stderr,
                   flush=True)
 
-    ph = phase.phase(scene, vs, **{("w_values" if axis == "w" else "angular_momenta"): vals},
-                     comm=comm, modes=args.modes, per_start=args.per_start,
-                     search_every=args.search_every, rounds=args.rounds, max_it=args.max_it,
-                     lazy=not args.full_stability, progress=progress)
+    try:
+        ph = phase.phase(scene, vs, **{("w_values" if axis == "w" else "angular_momenta"): vals},
+                         comm=comm, modes=args.modes, per_start=args.per_start,
+                         search_every=args.search_every, rounds=args.rounds,
+                         max_it=args.max_it, lazy=not args.full_stability, progress=progress)
+    except phase.Interrupted as e:
+        return _interrupted(args, e.partial, comm, "interrupted")
     if not quiet:
         if sys.stderr.isatty():
             print(file=sys.stderr)
         for p in ph["points"]:
             fixed = "stable_fixed_w" if axis == "w" else "stable_fixed_J"
             state = "stable" if p[fixed] else ("UNSTABLE" if p[fixed] is not None else "-")
-            print(f"{axis}={p[axis]:g} Vhat={p['reduced_volume']:g}: {p['class']} ({state}; "
-                  f"{p['solutions']} solutions, {p.get('checked')} checked, "
+            checked = f"{p['checked']} checked, " if "checked" in p else ""  # (lazy only)
+            print(f"{axis}={p[axis]:g} Vhat={p['reduced_volume']:g}: {p['class'] or 'no state'} "
+                  f"({state}; {p['solutions']} solutions, {checked}"
                   f"{p['stable_solutions']} of them stable)"
                   + (f"  {p['note']}" if p.get("note") else ""))
     ok = all(p["converged"] for p in ph["points"])
+    if _signalled(comm):  # a signal that came after the last safe point
+        return _interrupted(args, ph, comm, "interrupted after the last row")
     _save(phase.save_json, ph, args.json, ok, comm)
     _save(phase.save_csv, ph, args.csv, ok, comm)
     if args.plot:
         _figure(phase.plot, ph, args.plot, comm, "the phase diagram's figure")
     return 0 if ok else 1
+
+
+def _interrupted(args, ph, comm, what):
+    """An interrupted phase diagram: its rows done saved, marked "completed": false (beside
+    existing files), and one line that says so; exit status 130."""
+    ph["completed"] = False
+    return _stopped(comm, f"{what}: {len(ph['timing'])} of {len(ph['values'])} rows",
+                    [(phase.save_json, ph, args.json), (phase.save_csv, ph, args.csv)],
+                    bool(ph["timing"]))
 

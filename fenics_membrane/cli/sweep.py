@@ -14,8 +14,11 @@ def run(args, comm):
     if every point converged, else 1."""
     ws = _floats(args.w_values, "--w-values")
     vs = _floats(args.reduced_volumes, "--reduced-volumes")
-    scene = Scene(reduced_volume=max(vs), rho=args.rho, c_kappa=args.c_kappa, c0=args.c0,
-                  area=args.area, cells=args.cells, degree=args.degree, grading=args.grading,
+    # posed at w = 0, or at c-kappa 0 (which needs a rotation) at the largest |w|; each w is
+    # checked below
+    scene = Scene(reduced_volume=max(vs), w=max(ws, key=abs) if args.c_kappa == 0 else 0.0,
+                  rho=args.rho, c_kappa=args.c_kappa, c0=args.c0, area=args.area,
+                  cells=args.cells, degree=args.degree, grading=args.grading,
                   reduced_area_difference=args.area_difference, alpha=args.alpha)
     for v in vs:
         try:

@@ -5,8 +5,8 @@ solve (checked before their modules, which import dolfinx, are imported)."""
 import math
 import sys
 
-from ..core.scene import InputError, Scene, discover_passes
-from .common import api_kind
+from ..core.scene import InputError, Scene, discover_passes, values_of, why_no_stability
+from .common import _loaded, api_kind
 from .parser import LIMITS, _refuse_unused
 
 
@@ -17,9 +17,32 @@ def _finite(args, dest, flag=None):
                          f"got {v!r}")
 
 
+def _stability(args):
+    """--stability and --modes (solve, branch, diagram), and phase, which computes the
+    stability of its states: the modes in range (4 by default), c-kappa > 0."""
+    if args.command == "phase":
+        why = why_no_stability(args.c_kappa)
+        if why:
+            raise InputError(f"phase computes the stability of its states and {why}")
+    if not hasattr(args, "stability"):
+        return
+    if getattr(args, "modes", None) is not None:
+        if not args.stability:
+            raise InputError("--modes needs --stability")
+        if not 0 <= args.modes <= LIMITS["modes"]:
+            raise InputError(f"--modes must be an integer in [0, {LIMITS['modes']}], "
+                             f"got {args.modes}")
+    elif args.stability:
+        args.modes = 4
+    why = why_no_stability(args.c_kappa) if args.stability else None
+    if why:
+        raise InputError(f"--stability {why.replace('c-kappa', '--c-kappa', 1)}")
+
+
 def _validate(args, comm):
     """What can be checked before any solve, with the flag's own name in the message."""
     _refuse_unused(args)
+    _stability(args)
     for dest in ("json", "csv", "out", "plot", "start", "file"):
         if getattr(args, dest, None) == "":  # an unset shell variable: not "no output"
             raise InputError(f"--{dest} wants a file name, got ''" if dest != "file"
@@ -41,10 +64,6 @@ def _validate(args, comm):
             raise InputError(f"{' and '.join(starts)} are two starts: give one")
         args.guess = args.guess or "oblate"
         args.guess_amplitude = 0.1 if a is None else a
-    if args.command == "export" and args.point != -1 and api_kind(args.file) == "solve":
-        raise InputError(f"--point is for a branch; {args.file} holds one solve")
-    if args.command == "plot" and args.x is not None and api_kind(args.file) == "solve":
-        raise InputError(f"--x is for a branch diagram; {args.file} holds one solve")
     if getattr(args, "cells", None) is not None and 1 <= args.cells < comm.size:
         raise InputError(f"--cells {args.cells} on {comm.size} ranks: every rank needs a cell "
                          f"(take --cells >= {comm.size})")
@@ -64,6 +83,29 @@ def _validate(args, comm):
     nt = getattr(args, "n_theta", None)
     if nt is not None and not 3 <= nt <= LIMITS["n_theta"]:
         raise InputError(f"--n-theta must lie in [3, {LIMITS['n_theta']}], got {nt}")
+    if args.command in ("plot", "export"):
+        _loaded(args)  # the file read and checked, once, after the flags, before any work
+    if args.command == "export" and args.point != -1 and api_kind(args) == "solve":
+        raise InputError(f"--point is for a branch; {args.file} holds one solve")
+    if args.command == "plot" and args.x is not None and api_kind(args) == "solve":
+        raise InputError(f"--x is for a branch diagram; {args.file} holds one solve")
+    if args.command not in ("plot", "export"):  # the commands that compile forms
+        _cache(comm)
+
+
+def _cache(comm):
+    """The form cache ($FENICS_MEMBRANE_CACHE) a folder, or one that can be made: checked
+    on rank 0 (compat.cache_dir), the same InputError on every rank."""
+    from ..core import compat  # (dolfinx; console has imported it already)
+    why = None
+    if comm.rank == 0:
+        try:
+            compat.cache_dir(check=True)
+        except InputError as e:
+            why = str(e)
+    why = comm.bcast(why, root=0)
+    if why:
+        raise InputError(why)
 
 
 def _harmonics(text, area):
@@ -84,15 +126,19 @@ def _harmonics(text, area):
 
 
 def _floats(text, name):
+    """The comma-separated numbers of a list flag: every item a number (an empty one, as in
+    0,,1 or 0,1, is refused), finite, each value once (scene.values_of, the rule the
+    Python API keeps too)."""
+    items = text.split(",")
+    if any(not x.strip() for x in items):
+        raise InputError(f"{name} wants comma-separated numbers, got {text!r} (an empty item)")
     try:
-        vals = [float(x) for x in text.split(",") if x.strip()]
+        vals = [float(x) for x in items]
     except ValueError:
         raise InputError(f"{name} wants comma-separated numbers, got {text!r}") from None
-    if not vals or not all(math.isfinite(v) for v in vals):
+    if not all(math.isfinite(v) for v in vals):
         raise InputError(f"{name} wants finite numbers, got {text!r}")
-    if len(vals) > 10000:
-        raise InputError(f"{name}: at most 10000 values")
-    return vals
+    return values_of(vals, name)
 
 
 def _inputs(args, comm):
@@ -161,17 +207,6 @@ def _start(args, scene, comm):
     """solve and branch: --modes, --stability and --branch-points checked; the start
     (--start, --guess-harmonics or --guess)."""
     quiet = args.quiet or comm.rank != 0
-    if getattr(args, "modes", None) is not None:
-        if not args.stability:
-            raise InputError("--modes needs --stability")
-        if not 0 <= args.modes <= LIMITS["modes"]:
-            raise InputError(f"--modes must be an integer in [0, {LIMITS['modes']}], "
-                             f"got {args.modes}")
-    elif getattr(args, "stability", False):
-        args.modes = 4
-    if getattr(args, "stability", False) and args.c_kappa == 0:
-        raise InputError("--stability needs --c-kappa > 0: without bending the discrete second "
-                         "variation has spurious modes (its index depends on the mesh)")
     if getattr(args, "branch_points", False) and (
             args.c_kappa == 0 or scene.p_ext is not None or scene.angular_momentum is not None):
         # SC (any c0), BC and ADE: the m = 0 second variation at fixed w has the model's

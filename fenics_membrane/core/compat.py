@@ -78,16 +78,44 @@ def mixed_space(msh, degree, n):
     return fem.functionspace(msh, basix.ufl.mixed_element([el] * n))
 
 
-def cache_dir():
+def cache_dir(check=False):
     """The project's own directory of compiled forms: $FENICS_MEMBRANE_CACHE, else
     ~/.cache/fenics/membrane. FFCx lists its cache directory once for every form it
     loads, so the time grows with the directory's size: in dolfinx's shared
     ~/.cache/fenics, at 2000 entries, that was 65 ms of a 0.6 s CLI solve; our forms alone
-    (fenics-membrane warm) are a few hundred."""
+    (fenics-membrane warm) are a few hundred.
+
+    FFCx makes the directory at the first form. A path that is there but not a directory
+    is an InputError naming the variable (FFCx's FileExistsError otherwise); with check,
+    so is a missing one that cannot be made (FileNotFoundError, NotADirectoryError): its
+    missing folders are made and removed again (one process at a time: the CLI checks on
+    rank 0)."""
     import os
     import pathlib
-    return os.environ.get("FENICS_MEMBRANE_CACHE") or str(
-        pathlib.Path.home() / ".cache" / "fenics" / "membrane")
+    given = os.environ.get("FENICS_MEMBRANE_CACHE")
+    path = given or str(pathlib.Path.home() / ".cache" / "fenics" / "membrane")
+    if os.path.isdir(path):
+        return path
+    from .scene import InputError
+    what = f"FENICS_MEMBRANE_CACHE={given}" if given else \
+        f"the form cache {path} (set FENICS_MEMBRANE_CACHE to another folder)"
+    if os.path.lexists(path):
+        raise InputError(f"{what}: not a folder")
+    missing, made = [], []
+    head = os.path.abspath(path)
+    while check and not os.path.lexists(head):
+        missing.append(head)
+        head = os.path.dirname(head)
+    try:
+        for folder in reversed(missing):
+            os.mkdir(folder)
+            made.append(folder)
+    except OSError as e:
+        raise InputError(f"{what}: cannot make the folder ({e.strerror or e})") from None
+    finally:
+        for folder in reversed(made):
+            os.rmdir(folder)
+    return path
 
 
 def collect_garbage(comm):

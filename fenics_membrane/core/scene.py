@@ -1,6 +1,7 @@
 """A scene: the physical parameters of one equilibrium problem and its discretisation."""
 
 import math
+import numbers
 from dataclasses import asdict, dataclass, replace
 
 FOUR_PI = 4 * math.pi
@@ -8,7 +9,12 @@ FOUR_PI = 4 * math.pi
 # (the issue's 1e-16 .. 1e16 hold), the unit-scale magnitudes (w R^2, p_ext R^3, J / R^2,
 # rho w^2 R^4, c_kappa, rho), the mesh (memory: 64000 P2 cells take 1.7 GB) and degree.
 AREA_RANGE = (1e-30, 1e30)
+# how far round-off may put a computed value outside its input range (Scene.derived)
+DERIVED_RTOL = 1e-9
 MAGNITUDE = 1e100
+# |c0| R at most this: measured at Vhat = 0.75 (P4/16), the volume holds to 3e-13 at
+# c0 R = 1e3, to 6e-10 at 1e4 and 1e5, and is off by 1e-6 at 1e7
+C0_LIMIT = 1e3
 MAX_CELLS, MAX_DEGREE, MAX_UNKNOWNS = 1_000_000, 8, 2_000_000
 
 
@@ -39,8 +45,40 @@ def discover_passes(passes):
     return passes
 
 
+def why_no_stability(c_kappa):
+    """None, or why the stability of a scene's equilibria is not computed (the one rule,
+    for the CLI's --stability and phase and for Python's phase alike)."""
+    if c_kappa == 0:
+        return ("needs c-kappa > 0: without bending the discrete second variation has "
+                "spurious modes (its index depends on the mesh)")
+    return None
+
+
 class InputError(ValueError):
     """Bad input, reported to the user as one line (exit status 2)."""
+
+
+MAX_VALUES = 10000  # the most values a list of grid values (sweep, phase) may hold
+
+
+def values_of(values, name, distinct=True):
+    """values (a list or tuple of finite real numbers, at least one, at most MAX_VALUES) as
+    floats; InputError naming `name` otherwise. distinct: each value once (a repeated
+    value is refused, not computed twice or dropped)."""
+    if isinstance(values, (str, bytes)) or not hasattr(values, "__len__") \
+            or not hasattr(values, "__iter__"):
+        raise InputError(f"{name} must be a list of numbers, got {values!r:.80}")
+    if not 1 <= len(values) <= MAX_VALUES:
+        raise InputError(f"{name} must hold 1 to {MAX_VALUES} values, got {len(values)}")
+    out, seen = [], set()
+    for v in values:
+        if isinstance(v, bool) or not isinstance(v, numbers.Real) or not math.isfinite(v):
+            raise InputError(f"{name} must hold finite numbers, got {v!r:.80}")
+        if distinct and float(v) in seen:
+            raise InputError(f"{name} gives {float(v)!r} twice: give each value once")
+        out.append(float(v))
+        seen.add(float(v))
+    return out
 
 
 @dataclass(frozen=True)
@@ -113,6 +151,11 @@ class Scene:
             raise InputError(f"rho must be positive, got {self.rho!r}")
         if self.c_kappa < 0:
             raise InputError(f"c-kappa must be non-negative, got {self.c_kappa!r}")
+        rotating = self.w != 0 if self.angular_momentum is None else self.angular_momentum != 0
+        if self.c_kappa == 0 and not rotating:
+            raise InputError("c-kappa 0 needs a rotation (w or angular-momentum not 0): with "
+                             "no bending and no rotation every shape of the area and volume "
+                             "is an equilibrium")
         finite("grading")
         if not 0 <= self.grading < 1:
             raise InputError(f"grading must lie in [0, 1), got {self.grading!r}")
@@ -140,6 +183,12 @@ class Scene:
                 raise InputError(f"{name} is too large for the problem at the unit scale "
                                  f"(at most {MAGNITUDE:g} there, divided by c-kappa), got "
                                  f"{getattr(self, name.replace('-', '_'))!r}")
+        if not unit["c0"] <= C0_LIMIT:
+            raise InputError(f"c0 R must be at most {C0_LIMIT:g} in size (the spontaneous "
+                             f"curvature radius at least R / {C0_LIMIT:g}), got c0 R = "
+                             f"{self.c0 * R:.6g}: beyond it the shape equation's terms (of "
+                             f"order (c0 R)^2) leave double precision too few digits to hold "
+                             f"the area and volume to 1e-9")
         for flag, v in (("area-difference", self.reduced_area_difference), ("alpha", self.alpha)):
             if v is not None and not abs(v) <= MAGNITUDE:
                 raise InputError(f"{flag} must be at most {MAGNITUDE:g} in size, got {v!r}")
@@ -167,6 +216,21 @@ class Scene:
     def with_(self, **changes):
         """A copy with some parameters changed (validated again)."""
         return replace(self, **changes)
+
+    @classmethod
+    def derived(cls, **values):
+        """A scene whose values come from a computed result, not from input: input was
+        checked once, before the work, so a measured area or reduced volume that round-off
+        put just outside its range (within DERIVED_RTOL) is taken at the range's edge
+        instead of refused (the area 1e-30 measured as 0.9999999999999996e-30)."""
+        area, vhat = values.get("area"), values.get("reduced_volume")
+        if area is not None and AREA_RANGE[0] * (1 - DERIVED_RTOL) <= area < AREA_RANGE[0]:
+            values["area"] = AREA_RANGE[0]
+        if area is not None and AREA_RANGE[1] < area <= AREA_RANGE[1] * (1 + DERIVED_RTOL):
+            values["area"] = AREA_RANGE[1]
+        if vhat is not None and 1 < vhat <= 1 + DERIVED_RTOL:
+            values["reduced_volume"] = 1.0
+        return cls(**values)
 
     def as_dict(self):
         return asdict(self)

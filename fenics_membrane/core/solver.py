@@ -576,6 +576,22 @@ class ShapeSolver:
         solver's units."""
         return self._constraints()
 
+    def constraint_errors(self):
+        """{name: relative error} of each constraint the scene fixes, on its own scale (not
+        the residual's, whose terms grow with c0^2, p0 and w^2): the turning angle
+        (psi(L) - pi over pi), the area and, where fixed, the volume, the area difference
+        (BC) and the angular momentum."""
+        u, g = self.unit, self._constraints()
+        out = {"turning": abs(g[G_TURNING]) / math.pi, "area": abs(g[G_AREA]) / u.area}
+        if u.p_ext is None:
+            out["volume"] = abs(g[G_VOLUME]) / u.volume
+        if u.angular_momentum is not None and u.angular_momentum != 0:
+            out["angular_momentum"] = abs(g[G_ROTATION]) / abs(u.angular_momentum)
+        if u.model == "BC":
+            out["area_difference"] = abs(g[G_AREA_DIFFERENCE]) / max(
+                abs(self.reference_area_difference()), 8 * math.pi * u.radius)
+        return out
+
     # -- the problem interface (fenics_membrane/core/problem.py) -----------------------------
 
     parameters = PARAMETERS
@@ -866,9 +882,19 @@ class ShapeSolver:
 
     def energy(self, M=None):
         """The model's energy: the bending energy, plus in ADE the penalty
-        alpha pi c_kappa / (8 A) (M - M0)^2 (scene units; M: area_difference())."""
+        alpha pi c_kappa / (8 A) (M - M0)^2 (scene units; M: area_difference()).
+
+        At an equilibrium the penalty is also mu^2 / (2 k) (the ADE row: mu = -k (M - M0),
+        k = ade_stiffness()). Where k > 1 the row fixes M - M0 only to the residual's
+        tolerance, which k^2 amplifies, while mu (the BC multiplier as k grows) is
+        accurate: there the penalty is mu^2 / (2 k), which tends to 0 and the energy to
+        the BC one as alpha grows."""
         E, s = self.bending_energy(), self.scene
         if s.model == "ADE":
+            k = self.ade_stiffness()
+            if k > 1:
+                mu = float(self._real_consts[I_MU].value)
+                return E + self.K * mu**2 / (2 * k)
             M = self.area_difference() if M is None else M
             E += s.alpha * math.pi * s.c_kappa / (8 * s.area) * \
                 (M - 8 * math.pi * s.radius * s.reduced_area_difference) ** 2

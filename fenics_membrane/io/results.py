@@ -11,7 +11,7 @@ written back, never silently dropped.
 import json
 import math
 import os
-from dataclasses import asdict, dataclass, field
+from dataclasses import MISSING, asdict, dataclass, field
 
 import numpy as np
 from mpi4py import MPI
@@ -98,6 +98,12 @@ class Result(_JSONFile):
     # keys of a loaded file that this version does not know, written back as they were
     extra: dict = field(default_factory=dict)
 
+    @property
+    def embedded(self):
+        """Whether the shape is a membrane: its profile neither crosses the axis nor
+        intersects itself (a solution of the equations either way)."""
+        return not (self.self_intersecting or self.crosses_axis)
+
     def summary(self):
         state = "converged" if self.converged else "NOT CONVERGED"
         return (f"{state} ({self.reason}, {self.newton_iterations} its): Vhat={self.reduced_volume:.6g} "
@@ -174,6 +180,9 @@ CLOSURE_TOL = 1e-5
 # residual of SNES-converged results is below the tolerance itself (1e-13 to 4e-8 from
 # 64 to 16000 P2 cells); one Newton step short of convergence it is 1e-4 or more.
 RESIDUAL_FACTOR = 100
+# ... and each constraint the scene fixes (area, volume, area difference, angular momentum,
+# the turning angle) holds to this relative to its own size, whatever the residual's scale
+CONSTRAINT_RTOL = 1e-9
 
 
 def own_tolerance(solver):
@@ -188,7 +197,9 @@ def own_checks(solver):
     The residual (field equations, strong conditions, and the turning, area, volume
     and rotation constraints as posed) is evaluated afresh; its norm must be within
     RESIDUAL_FACTOR of own_tolerance, so that -snes_rtol 0.5, -snes_stol 1,
-    -snes_type ksponly or -snes_atol 1e10 cannot make a result converged.
+    -snes_type ksponly or -snes_atol 1e10 cannot make a result converged; and the
+    constraints must hold to CONSTRAINT_RTOL on their own scale (the residual's terms grow
+    as c0^2, p0 and w^2, so a small residual need not mean a met area or volume).
     """
     X = solver.state()
     F = X.duplicate()
@@ -196,7 +207,13 @@ def own_checks(solver):
     solver.set_state(X)
     norm, tol = F.norm(), own_tolerance(solver)
     if math.isfinite(norm) and norm <= RESIDUAL_FACTOR * tol:
-        return None
+        off = {k: e for k, e in solver.constraint_errors().items()
+               if not e <= CONSTRAINT_RTOL}
+        if not off:
+            return None
+        return ("the constraints are not met on their own scale (relative errors: "
+                + ", ".join(f"{k} {e:.2g}" for k, e in off.items())
+                + f"; at most {CONSTRAINT_RTOL:g}): not a solution, whatever SNES reported")
     g = solver.constraint_values()
     return (f"the residual norm {norm:.3g} exceeds {RESIDUAL_FACTOR:g} x the solver's "
             f"tolerance {tol:.3g} (constraints: turning {g[0]:.2g}, area {g[1]:.2g}, "
@@ -331,6 +348,79 @@ def save_csv(results: "Branch | list", path: str, comm: MPI.Comm = MPI.COMM_WORL
 
 
 _NUMBERS = {k for k, f in Result.__dataclass_fields__.items() if f.type in (float, "float")}
+_REQUIRED = [k for k, f in Result.__dataclass_fields__.items()
+             if f.default is MISSING and f.default_factory is MISSING]
+# what each field of a solve must hold in a file: (test, what it is called)
+_IS_NUMBER = (lambda v: isinstance(v, float) or (isinstance(v, int) and not isinstance(v, bool)
+                                                 and abs(v) < 1e308), "a number")
+_FIELD_TYPES = {float: _IS_NUMBER,
+                int: (lambda v: isinstance(v, int) and not isinstance(v, bool), "an integer"),
+                bool: (lambda v: isinstance(v, bool), "true or false"),
+                str: (lambda v: isinstance(v, str), "text"),
+                list: (lambda v: isinstance(v, list), "a list"),
+                dict: (lambda v: isinstance(v, dict), "an object")}
+_FIELD_TYPES["float | None"] = _FIELD_TYPES[float]
+_KINDS = ("solve", "branch")  # what load reads; the other kinds this project writes:
+_OTHER_KINDS = ("sweep", "phase", "diagram", "solutions")
+
+
+def _shown(value):
+    """A value of a file as the file spells it (JSON), cut to 40 characters."""
+    text = json.dumps(value)
+    return text if len(text) <= 40 else text[:37] + "..."
+
+
+def _field_problem(d):
+    """None if the dict d of a file holds a solve (every field of its type, the profile's
+    curves lists of numbers, the notes text), else what is wrong, in words."""
+    missing = [k for k in _REQUIRED if k not in d]
+    if missing:
+        more = f" and {len(missing) - 4} more fields" if len(missing) > 4 else ""
+        return f"no {', '.join(missing[:4])}{more}"
+    for key, f in Result.__dataclass_fields__.items():
+        name = "class" if key == "klass" else key
+        if name not in d or key == "extra" or (d[name] is None and f.default is None):
+            continue
+        test, what = _FIELD_TYPES[f.type]
+        if not test(d[name]):
+            return (f"its {name} is {_shown(d[name])}, not {what}" if name != "profile" else
+                    "its profile is incomplete or not numbers: not an object")
+    for k, v in d.get("profile", {}).items():
+        if k in ("s", "r", "z", "psi", "kappa") and not (
+                isinstance(v, list) and all(_IS_NUMBER[0](x) for x in v)):
+            return f"its profile is incomplete or not numbers: {k} is not a list of numbers"
+    if not all(isinstance(n, str) for n in d.get("notes", [])):
+        return "its notes are not all text"
+    if not all(isinstance(n, dict) and _IS_NUMBER[0](n.get("r")) for n in d.get("necks", [])):
+        return "its necks are not all objects with a number r"
+    return None
+
+
+def _content(d):
+    """The Result or Branch a file's dict (without schema and kind) holds; TypeError saying
+    what is wrong where it holds something else."""
+    if "points" not in d:
+        why = _field_problem(d)
+        if why:
+            raise TypeError(why)
+        return Result.from_dict(d)
+    d = dict(d)
+    points = d.pop("points")
+    for key, (test, what) in (("parameter", _FIELD_TYPES[str]), ("completed", _FIELD_TYPES[bool]),
+                              ("folds", _FIELD_TYPES[list])):
+        if key not in d and key != "folds":
+            raise TypeError(f"no {key}")
+        if key in d and not test(d[key]):
+            raise TypeError(f"its {key} is {_shown(d[key])}, not {what}")
+    if not isinstance(points, list):
+        raise TypeError("its points are not a list")
+    for i, p in enumerate(points):
+        why = "not an object" if not isinstance(p, dict) else _field_problem(p)
+        if why:
+            raise TypeError(f"its point {i}: {why}")
+    return Branch(parameter=d.pop("parameter"), completed=d.pop("completed"),
+                  points=[Result.from_dict(p) for p in points], folds=d.pop("folds", []),
+                  extra=d)
 
 
 def _nan_for_null(d):
@@ -346,7 +436,10 @@ def _nan_for_null(d):
 
 
 def load(path: str) -> "Result | Branch":
-    """A Result or a Branch from a solve or branch JSON file."""
+    """A Result or a Branch from a solve or branch JSON file, checked whole: its kind, and
+    every field of every point of its type (TypeError's words in one InputError line)."""
+    if not isinstance(path, (str, os.PathLike)) or isinstance(path, bytes):
+        raise InputError(f"path must be a file name, got {path!r:.80}")
     if os.path.exists(path) and not os.path.isfile(path):  # a pipe or /dev/zero never ends
         raise InputError(f"cannot read {path}: not a regular file")
     try:
@@ -355,25 +448,21 @@ def load(path: str) -> "Result | Branch":
         if not isinstance(d, dict):
             raise ValueError("not a JSON object")
         schema = d.pop("schema", 1)  # files without it are of the first format
-        if not (isinstance(schema, int) and 1 <= schema <= SCHEMA):
-            raise InputError(f"cannot read {path}: schema {schema!r} is newer than this "
-                             f"version of fenics-membrane reads (up to {SCHEMA}); upgrade")
-        kind = d.pop("kind", None)
-        if kind in ("sweep", "phase", "diagram", "solutions"):  # this project's other files
+        if isinstance(schema, bool) or not (isinstance(schema, int) and 1 <= schema <= SCHEMA):
+            raise InputError(f"cannot read {path}: schema {_shown(schema)} is not one this "
+                             f"version of fenics-membrane reads (1 to {SCHEMA}; a newer one: "
+                             f"upgrade)")
+        kind = d.pop("kind", None)  # files of the first format have none
+        if kind in _OTHER_KINDS:
             raise InputError(f"cannot read {path}: it holds a {kind} JSON, not a solve or "
                              f"branch")
-        if "points" in d:
-            d = dict(d)
-            obj = Branch(parameter=d.pop("parameter"), completed=d.pop("completed"),
-                         points=[Result.from_dict(p) for p in d.pop("points")],
-                         folds=d.pop("folds", []), extra=d)
-        else:
-            obj = Result.from_dict(d)
-        flags = [obj.completed] if isinstance(obj, Branch) else []
-        flags += [p.converged for p in (obj.points if isinstance(obj, Branch) else [obj])]
-        if not all(isinstance(f, bool) for f in flags):  # "false", a string, is true
-            raise TypeError("its converged/completed must be true or false")
-        return obj
+        if kind is not None and kind not in _KINDS:
+            raise TypeError(f"its kind is {_shown(kind)}, not solve or branch")
+        holds = "branch" if "points" in d else "solve"
+        if kind is not None and kind != holds:
+            raise TypeError(f"its kind is {kind} but it holds "
+                            + ("a branch's points" if holds == "branch" else "no points"))
+        return _content(d)
     except InputError:  # a ValueError, already saying which file
         raise
     except KeyError as e:
@@ -429,4 +518,10 @@ def start_problem(res):
     if abs(s[0]) > 1e-12 * res.length or not (np.diff(s) > 0).all() \
             or abs(s[-1] - res.length) > 1e-8 * res.length:
         return "its arc length s must increase from 0 to the length L"
+    # the profile's own area (the trapezoid on its samples: within 25 % on 3 of them), so
+    # that a profile mirrored to r < 0 or not of this area does not start a solve
+    enclosed = 2 * math.pi * guesses._cumulative(arrays["r"], s)[-1]
+    if not 0.5 * res.area < enclosed < 2 * res.area:
+        return (f"its profile is not a surface of its area: 2 pi int r ds = {enclosed:.4g}, "
+                f"its area {res.area:.4g} (r is the distance from the axis, r >= 0)")
     return None

@@ -43,7 +43,7 @@ import time
 import numpy as np
 from mpi4py import MPI
 
-from . import drivers
+from . import arguments, drivers
 from ..core.scene import MAX_DEGREE, InputError, Scene
 from ..core.solver import ShapeSolver
 
@@ -211,8 +211,11 @@ def adapt(scene: Scene, guess="oblate", tol=1e-8, amplitude=0.1, comm=MPI.COMM_W
     whole adaptation)}; converged is False (reason
     ADAPT_FAILED (...)) when the tolerance was not reached within max_cells and max_steps.
     """
-    if not (tol > 0 and math.isfinite(tol)):
-        raise InputError(f"--adapt must be a positive tolerance, got {tol!r}")
+    arguments.check(scene=scene, guess=guess, amplitude=amplitude, comm=comm,
+                    max_steps=max_steps)
+    if isinstance(tol, bool) or not (isinstance(tol, (int, float)) and tol > 0 and
+                                     math.isfinite(tol)):
+        raise InputError(f"tol (--adapt) must be a positive tolerance, got {tol!r}")
     if scene.degree >= MAX_DEGREE:
         raise InputError(f"--adapt estimates with degree + 1: take --degree below {MAX_DEGREE}")
     if not (isinstance(max_cells, int) and scene.cells <= max_cells):

@@ -25,14 +25,23 @@ import math
 
 from mpi4py import MPI
 
-from . import drivers
+from . import arguments, drivers
 from ..algorithms import deflation
 from . import discover
 from ..core.scene import InputError
 from ..io.results import result_of, write_json
-from .options import DEFAULT_DISCOVER
+from .options import DEFAULT_DISCOVER, DiscoverOptions
 
 KIND = "diagram"
+
+
+class Interrupted(KeyboardInterrupt):
+    """Ctrl-C in a diagram (or a phase diagram, phase.py): .partial is what was computed
+    so far, as the finished result is laid out and marked "completed": False."""
+
+    def __init__(self, partial):
+        super().__init__()
+        self.partial = partial
 
 
 def diagram(scene, parameter, values, starts=None, comm=MPI.COMM_WORLD, per_start=3,
@@ -55,14 +64,21 @@ def diagram(scene, parameter, values, starts=None, comm=MPI.COMM_WORLD, per_star
     there (tests/test_diagram.py), at discover's cost. passes: discover's passes there
     (discover.discover; None: all), only with generic.
 
-    Returns {"parameter", "values", "branches": [{"points": [Result], "ended": why}],
-    "folds": [...]} where a fold entry says between which values a branch ended (a branch
-    that ended while a new one appeared nearby: the two halves of a fold).
+    Returns {"parameter", "values", "branches": [{"points": [Result], "ended": why, "class",
+    "embedded": whether its shapes are membranes (embedded)}], "folds": [...]} where a fold
+    entry says between which values a branch ended (a branch that ended while a new one
+    appeared nearby: the two halves of a fold).
+    progress(value, n, res): after each new branch (res its first point) and after each
+    value done (res None), on every rank alike (a caller's safe point may be a collective).
+    Ctrl-C raises Interrupted, holding the branches so far, "completed": False and
+    "reached": the last value done (None: not the first).
     """
+    arguments.check(scene=scene, values=values, comm=comm, per_start=per_start,
+                    max_branches=max_branches, search_every=search_every, generic=generic)
+    arguments.optional(starts=starts, progress=progress, rounds=rounds, max_it=max_it)
+    arguments.options(options, DiscoverOptions)
     name = drivers.parameter_name(parameter, scene)
     values = [float(v) for v in values]
-    if len(values) < 1:
-        raise InputError("diagram needs at least one value")
     for v in values:
         scene.with_(**{name: v})  # validated up front (InputError)
     if passes is not None and not generic:
@@ -112,73 +128,134 @@ def diagram(scene, parameter, values, starts=None, comm=MPI.COMM_WORLD, per_star
                 same[0]["branches"].append(i)
             else:
                 folds.append(dict(f, branch=i, branches=[i], index=base + f["index"]))
-    solver.set_parameter(name, values[0])
-    if generic:
-        _discovered(solver, name, values[0], starts, max_branches, engine, branches, make,
-                    progress, passes, o)
-    else:
-        new = search(values[0], guesses(), "the guess", plain=True)
-        # and from the unstable m = 0 modes of what it found
-        for _ in range(o.rounds if rounds is None else rounds):
-            if not new:
-                break
-            more = discover.eigenmode_starts(solver, [b["points"][0] for b in branches[-new:]],
-                                             o.eigenmode_eps, o.eigenmodes)
-            new = search(values[0], more, "the eigenmode start", plain=True)
-    from ..algorithms.stability import release
-    for k, value in enumerate(values[1:], 1):
-        release(solver.comm)  # the last value's vectors and factorisations (collective)
-        engine.known = []
-        previous = [(f"branch {i}", b["state"]) for i, b in enumerate(branches) if b["alive"]]
-        for i, b in enumerate(branches):
-            if not b["alive"]:
-                continue
-            solver.set_state(b["state"])
-            solver.set_parameter(name, value)
-            res = make(*solver.newton())
-            X = solver.state()
-            if res.converged and deflation.valid(res, solver.scene) and not engine.is_known(X) \
-                    and not res.crosses_axis:
-                b["points"].append(res)
-                b["before"] = (b["state"], values[k - 1])
-                b["state"] = X
-                engine.add(X)
+
+    def sphere_at(value):
+        """At Vhat = 1 the sphere is the only shape (drivers._sphere), its multipliers a
+        family along which Newton and deflation would find ever new points: the diagram
+        holds it once, as its own branch."""
+        sc = solver.scene.with_(**{name: value})
+        if not (sc.reduced_volume == 1 and sc.p_ext is None):
+            return False
+        res = drivers._sphere(solver, sc)
+        if res.converged:
+            branches.append({"points": [res], "state": solver.state(), "alive": False,
+                             "ended": "the sphere (Vhat = 1)", "before": None})
+        return True
+
+    reached = None  # the last value done: every branch continued to it, its searches run
+
+    def done(value):
+        """A value done; the caller's safe point (progress with res None)."""
+        nonlocal reached
+        reached = value
+        if progress:
+            progress(value, len(branches), None)
+
+    try:
+        # at a first value of Vhat = 1 the sphere alone, and the search at the next value
+        first = int(sphere_at(values[0]))
+        if first < len(values):
+            solver.set_parameter(name, values[first])
+            if generic:
+                _discovered(solver, name, values[first], starts, max_branches, engine, branches,
+                            make, progress, passes, o)
             else:
-                b["alive"] = False
-                b["ended"] = (f"not continued from {name} = {values[k - 1]:.6g} to {value:.6g}"
-                              f" ({'joined another branch' if res.converged else res.reason})")
-                if not res.converged:  # a fold, or a stretch Newton cannot step over
-                    br = _arclength_from(solver, name, b["state"], b["points"][-1],
-                                         values[k - 1], value, bounds, make, b["before"])
-                    if br is not None:
-                        upto, other = _fold_halves(br)
-                        note_folds(br, i, len(b["points"]) - 1)
-                        b["points"].extend(upto)
-                        b["ended"] += (f"; arclength from there: {len(br.points) - 1} points"
-                                       + ("" if not br.folds else ", " + br.folds[0]["note"]))
-                        if br.folds:
-                            halves.append((i, other, br.folds[0][name]))
-        n_before = len(branches)
-        search(value, previous, "the previous solution of")
-        if search_every and k % search_every == 0:
-            solver.set_parameter(name, value)
-            search(value, guesses(), "the guess", fresh=True, plain=True)
-        for i in range(n_before, len(branches)):  # new here: from a fold just before?
-            b = branches[i]
-            # back toward the start of the range: a branch that appears mid-range comes
-            # from a fold behind it (or was missed there); past the fold, its other half
-            br = _arclength_from(solver, name, b["state"], b["points"][0], value, values[0],
-                                 bounds, make)
-            if br is not None and br.folds:
-                upto, other = _fold_halves(br)
-                note_folds(br, i, 0)
-                halves.append((i, other, br.folds[0][name]))
-    for i, other, fold in halves:  # each fold's other half, on the grid, as its own branch
-        _resample(solver, name, values, branches, i, other, fold)
+                new = search(values[first], guesses(), "the guess", plain=True)
+                # and from the unstable m = 0 modes of what it found
+                for _ in range(o.rounds if rounds is None else rounds):
+                    if not new:
+                        break
+                    more = discover.eigenmode_starts(
+                        solver, [b["points"][0] for b in branches[-new:]], o.eigenmode_eps,
+                        o.eigenmodes)
+                    new = search(values[first], more, "the eigenmode start", plain=True)
+        done(values[min(first, len(values) - 1)])
+        from ..algorithms.stability import release
+        for k, value in enumerate(values[first + 1:], first + 1):
+            release(solver.comm)  # the last value's vectors and factorisations (collective)
+            engine.known = []
+            alive = [b for b in branches if b["alive"]]
+            if sphere_at(value):  # the branches that reach Vhat = 1 end at the sphere
+                for b in alive:
+                    if b["alive"]:
+                        b["alive"], b["ended"] = False, f"reached the sphere at {name} = {value:.6g}"
+                done(value)
+                continue
+            previous = [(f"branch {i}", b["state"]) for i, b in enumerate(branches) if b["alive"]]
+            for i, b in enumerate(branches):
+                if not b["alive"]:
+                    continue
+                solver.set_state(b["state"])
+                solver.set_parameter(name, value)
+                res = make(*solver.newton())
+                X = solver.state()
+                if res.converged and deflation.valid(res, solver.scene) and not engine.is_known(X) \
+                        and not res.crosses_axis:
+                    b["points"].append(res)
+                    b["before"] = (b["state"], values[k - 1])
+                    b["state"] = X
+                    engine.add(X)
+                else:
+                    b["alive"] = False
+                    b["ended"] = (f"not continued from {name} = {values[k - 1]:.6g} to {value:.6g}"
+                                  f" ({_why_not_continued(res)})")
+                    if not res.converged:  # a fold, or a stretch Newton cannot step over
+                        br = _arclength_from(solver, name, b["state"], b["points"][-1],
+                                             values[k - 1], value, bounds, make, b["before"])
+                        if br is not None:
+                            upto, other = _fold_halves(br)
+                            note_folds(br, i, len(b["points"]) - 1)
+                            b["points"].extend(upto)
+                            b["ended"] += (f"; arclength from there: {len(br.points) - 1} points"
+                                           + ("" if not br.folds else ", " + br.folds[0]["note"]))
+                            if br.folds:
+                                halves.append((i, other, br.folds[0][name]))
+            n_before = len(branches)
+            search(value, previous, "the previous solution of")
+            if search_every and k % search_every == 0:
+                solver.set_parameter(name, value)
+                search(value, guesses(), "the guess", fresh=True, plain=True)
+            for i in range(n_before, len(branches)):  # new here: from a fold just before?
+                b = branches[i]
+                # back toward the start of the range: a branch that appears mid-range comes
+                # from a fold behind it (or was missed there); past the fold, its other half
+                br = _arclength_from(solver, name, b["state"], b["points"][0], value, values[0],
+                                     bounds, make)
+                if br is not None and br.folds:
+                    upto, other = _fold_halves(br)
+                    note_folds(br, i, 0)
+                    halves.append((i, other, br.folds[0][name]))
+            done(value)
+        for i, other, fold in halves:  # each fold's other half, on the grid, as its own branch
+            _resample(solver, name, values, branches, i, other, fold)
+    except KeyboardInterrupt:  # what is computed, as the result is laid out
+        raise Interrupted(dict(_result(name, values, branches, folds), completed=False,
+                               reached=reached)) from None
+    return _result(name, values, branches, folds)
+
+
+def _result(name, values, branches, folds):
+    """The diagram's result from its branches (as diagram keeps them) and folds."""
     return {"parameter": name, "values": values,
             "branches": [{"points": b["points"], "ended": b["ended"],
-                          "class": b["points"][0].klass} for b in branches],
+                          "class": b["points"][0].klass, "embedded": embedded(b["points"])}
+                         for b in branches],
             "folds": folds}
+
+
+def _why_not_continued(res):
+    """Why the solution a branch's Newton step reached does not continue it."""
+    if not res.converged:
+        return res.reason
+    return "the shape there crosses the axis" if res.crosses_axis else "joined another branch"
+
+
+def embedded(points):
+    """Whether a branch is one of membranes: some point of it neither crosses the axis nor
+    intersects itself (Result.embedded). A branch none of whose points is, such as a
+    one-point shape through the axis that deflation found, holds solutions of the
+    equations only; the diagram keeps it, marked "embedded": false."""
+    return any(p.converged and p.embedded for p in points)
 
 
 def _discovered(solver, name, value, starts, limit, engine, branches, make, progress,
@@ -320,7 +397,9 @@ def load_json(path):
         branches = [dict(b, points=[Result.from_dict(_nan_for_null(p)) for p in b["points"]])
                     for b in d["branches"]]
         return {"parameter": d["parameter"], "values": d["values"], "branches": branches,
-                "folds": d.get("folds", [])}
+                "folds": d.get("folds", []),
+                # an interrupted diagram's mark (Interrupted), kept
+                **{k: d[k] for k in ("completed", "reached") if k in d}}
     except InputError:
         raise
     except (KeyError, TypeError) as e:

@@ -9,10 +9,11 @@ from mpi4py import MPI
 from ..io.results import Result
 from . import drivers
 from ..geometry import guesses, limit
-from ..core.scene import DISCOVER_PASSES, Scene, discover_passes
+from . import arguments
+from ..core.scene import DISCOVER_PASSES, InputError, Scene, discover_passes
 from ..core.solver import ShapeSolver
 from ..algorithms.deflation import Deflation, Interrupted, search, same_solution
-from .options import DEFAULT_DISCOVER
+from .options import DEFAULT_DISCOVER, DiscoverOptions
 
 
 def default_guesses(scene, generic=False, options=None):
@@ -95,8 +96,17 @@ def discover(scene: Scene, starts=None, max_solutions=40, per_start=4, comm=MPI.
     crosses_axis). options: a DiscoverOptions (None: the defaults), how the search runs.
     Ctrl-C raises Interrupted, holding the solutions found so far.
     """
+    arguments.check(scene=scene, max_solutions=max_solutions, per_start=per_start, comm=comm)
+    arguments.optional(starts=starts, progress=progress)
+    arguments.options(options, DiscoverOptions)
     found = []
-    passes = discover_passes(passes)
+    try:
+        passes = discover_passes(passes)
+    except TypeError:  # not names at all
+        raise InputError(f"passes must be names of {', '.join(DISCOVER_PASSES)} (or one "
+                         f"comma-separated string), got {passes!r:.60}") from None
+    except ValueError as e:  # an unknown name
+        raise InputError(f"passes: {e}") from None
     options = DEFAULT_DISCOVER if options is None else options
     try:
         if comm.size == 1:
@@ -306,8 +316,8 @@ def rest_starts(scene, comm=MPI.COMM_SELF, share=(0, 1), per_start=4, max_soluti
     337 points, 5 s). share = (rank, size): this rank's share of the named starts."""
     o = DEFAULT_DISCOVER if options is None else options
     w0 = scene.w
-    if not w0 > 0 or scene.angular_momentum is not None:
-        return []
+    if not w0 > 0 or scene.angular_momentum is not None or scene.c_kappa == 0:
+        return []  # (without bending no shape at rest is singled out: Scene refuses it)
     rest = scene.with_(w=0.0)
     mine = default_guesses(rest, generic=False, options=o)[share[0]::share[1]]
     return _carried_in_w(w0, rest, mine, (w0,), o.rotation_ds * w0, o.rest_max_points,

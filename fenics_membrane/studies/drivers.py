@@ -10,6 +10,7 @@ import math
 
 from mpi4py import MPI
 
+from . import arguments
 from ..algorithms import continuation
 from ..geometry import guesses
 from ..algorithms.continuation import Interrupted
@@ -45,6 +46,8 @@ CHECKED = ("p0", "p_ext", "length", "bending_energy")
 # The cheap error estimate (solve(estimate=True)) warns above this relative error of p0
 # (and of p_ext): P2 on 256 cells gives about 1e-8 on moderate shapes.
 ESTIMATE_TOL = 1e-6
+# the fewest cells of the half mesh for which the cheap estimate is trusted (_asymptotic)
+ASYMPTOTIC_CELLS = 4
 
 
 def solve(scene: Scene, guess: "str | Result | dict" = "oblate", amplitude: float = 0.1,
@@ -59,6 +62,9 @@ def solve(scene: Scene, guess: "str | Result | dict" = "oblate", amplitude: floa
     solution, (value - value on N/2) / (2^(2k) - 1) (Richardson for the h^(2k) rates), with
     a note when it exceeds ESTIMATE_TOL relative; it costs about half a solve.
     """
+    arguments.check(scene=scene, guess=guess, amplitude=amplitude, comm=comm, check=check,
+                    estimate=estimate)
+    arguments.optional(solver=solver)
     res = _solve(scene, guess, amplitude, comm, solver)
     if estimate and not check and res.converged and res.reason != "SPHERE_AT_VHAT_1":
         _estimate(scene, res, amplitude, comm)
@@ -74,9 +80,13 @@ def solve(scene: Scene, guess: "str | Result | dict" = "oblate", amplitude: floa
 
 
 def _estimate(scene, res, amplitude, comm):
-    """res.error_estimate from a solve on half the cells (see solve)."""
+    """res.error_estimate from a solve on half the cells (see solve), and a note when the
+    meshes are not in the asymptotic range, where Richardson's estimate may be far too low:
+    the differences N/4 -> N/2 -> N must fall by about 2^(2k) (at least a quarter of it),
+    else the estimate is not trusted. The coarse solves run on this rank alone where the
+    coarse mesh has fewer cells than ranks, so the estimate does not depend on the ranks."""
     half = scene.cells // 2
-    if half * scene.degree < 4 or half < comm.size:  # too few cells to halve: one degree up
+    if half * scene.degree < 4:  # too few cells to halve: one degree up
         from ..core.scene import MAX_DEGREE
         if scene.degree >= MAX_DEGREE:
             res.notes.append(f"no error estimate: {scene.cells} cells at the highest degree")
@@ -86,13 +96,45 @@ def _estimate(scene, res, amplitude, comm):
     else:
         other, factor, what = scene.with_(cells=half), 2.0 ** (2 * scene.degree) - 1, \
             f"{half} cells"
-    coarse = _solve(other, res, amplitude, comm, None)
+    coarse = _solve(other, res, amplitude, _comm_for(other, comm), None)
     if not coarse.converged:
         res.notes.append(f"no error estimate: the solve on {what} did not converge "
                          f"({coarse.reason}): the mesh is too coarse for this shape")
         return
     res.error_estimate = {k: abs(getattr(res, k) - getattr(coarse, k)) / factor for k in CHECKED}
     _warn_above(scene, res, what, " (--check for the full estimate)")
+    if factor > 1 and not _asymptotic(scene, res, coarse, amplitude, comm):
+        res.notes.append(f"the error estimate is not to be trusted: {scene.cells} and {half} "
+                         f"cells are not in the asymptotic range of the h^{2 * scene.degree} "
+                         f"rate, so the error may be far larger: take more --cells, or --check")
+
+
+def _comm_for(scene, comm):
+    """comm, or this rank alone where the scene's mesh has fewer cells than ranks."""
+    return comm if scene.cells >= comm.size else MPI.COMM_SELF
+
+
+def _relative(scene, a, b):
+    """The difference of p0 and p_ext of two results, relative as _warn_above measures it."""
+    size = max(abs(a.p0), abs(a.p_ext) * scene.radius, scene.c_kappa / scene.radius**2, 1e-300)
+    return max(abs(a.p0 - b.p0), abs(a.p_ext - b.p_ext) * scene.radius) / size
+
+
+def _asymptotic(scene, res, coarse, amplitude, comm):
+    """Whether N/4 -> N/2 -> N cells are in the asymptotic range. A coarse mesh of fewer
+    than ASYMPTOTIC_CELLS cells is not (measured on the oblates and prolates at Vhat 0.75
+    and 0.9: on P2/4, P4/2 and P4/4 the estimate was 2.5 to 256 times low; from 8 cells
+    on, within a factor 2); above it the difference must fall by at least a quarter of
+    2^(2k) from N/4 (where N/4 has ASYMPTOTIC_CELLS cells), or be at round-off."""
+    if scene.cells // 2 < ASYMPTOTIC_CELLS:
+        return False
+    fine = _relative(scene, res, coarse)
+    quarter = scene.cells // 4
+    if fine <= 1e-11 or quarter < ASYMPTOTIC_CELLS:
+        return True
+    other = scene.with_(cells=quarter)
+    q = _solve(other, coarse, amplitude, _comm_for(other, comm), None)
+    return bool(q.converged and _relative(scene, coarse, q) >= 2.0 ** (2 * scene.degree) / 4 * fine)
 
 
 def _warn_above(scene, res, what, more):
@@ -199,6 +241,7 @@ def grid(start: float, stop: float, step: float, max_points: int = MAX_POINTS) -
 def parameter_name(parameter: str, scene: "Scene | None" = None) -> str:
     """The scene field of a continuation parameter given as 'reduced-volume' or
     'reduced_volume' (and so on, solver.PARAMETERS), checked against the scene."""
+    arguments.check(parameter=parameter)
     name = PARAMETERS.get(parameter)
     if name is None:
         raise InputError(f"unknown continuation parameter {parameter!r} (one of "
@@ -249,6 +292,13 @@ def branch(scene: Scene, parameter: str, start: float, stop: float, step: float,
     Vhat = 1 on the grid is the sphere (see _sphere); the step away from it starts
     from the guess. Ctrl-C raises Interrupted, holding the points converged so far.
     """
+    arguments.check(scene=scene, guess=guess, amplitude=amplitude, comm=comm,
+                    max_points=max_points)
+    arguments.optional(min_step=min_step, progress=progress)
+    if values is None:
+        arguments.check(start=start, stop=stop, step=step)
+    else:
+        arguments.check(values=values)
     name = parameter_name(parameter, scene)
     if values is None:
         values = grid(start, stop, step, max_points)
@@ -284,11 +334,10 @@ def arclength(scene: Scene, parameter: str, start: float, stop: float, ds: float
     back), or after max_points. Folds are reported with their location; Branch.pieces()
     splits there. Ctrl-C raises Interrupted, holding the points converged so far.
     """
+    arguments.check(scene=scene, start=start, stop=stop, ds=ds, guess=guess,
+                    amplitude=amplitude, comm=comm, max_points=max_points)
+    arguments.optional(min_ds=min_ds, max_ds=max_ds, bounds=bounds, progress=progress)
     name = parameter_name(parameter, scene)
-    if not (isinstance(max_points, int) and max_points >= 2):
-        raise InputError(f"max_points must be an integer >= 2, got {max_points!r}")
-    if not (ds > 0 and math.isfinite(ds)):
-        raise InputError(f"ds must be a positive number, got {ds!r}")
     points, folds = [], []
     try:
         solver = problem_for(scene, name, [start, stop], comm)
@@ -310,6 +359,8 @@ def points_at(scene: Scene, targets: list, start: float = 0.95,
     those above it. Returns (completed, results), results[i] at targets[i] or None
     where a branch stopped before reaching it.
     """
+    arguments.check(scene=scene, targets=targets, start=start, guess=guess,
+                    amplitude=amplitude, comm=comm)
     targets = [float(v) for v in targets]
     found = {}
     completed = True

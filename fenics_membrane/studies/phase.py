@@ -23,14 +23,19 @@ import time
 
 from mpi4py import MPI
 
-from . import drivers
+from . import arguments, drivers
 from ..algorithms import stability
 from . import spectra
 from . import diagram
-from .options import DEFAULT_PHASE
+from .options import DEFAULT_PHASE, PhaseOptions
+from ..core.scene import InputError, why_no_stability
 from ..io.results import Branch, write_json
 
 KIND = "phase"
+# Ctrl-C in phase: .partial holds the rows done ("completed": False, no carry pass). On
+# several ranks it is gathered from them all, so the interrupt must reach every rank at
+# the same point: progress, called on every rank after each round of rows, is that point.
+Interrupted = diagram.Interrupted
 
 
 def _energy(p, axis):
@@ -231,7 +236,9 @@ def phase(scene, reduced_volumes, w_values=None, angular_momenta=None, comm=MPI.
     its rank, branches, CPU seconds of the diagram and of the stability], "carry_sweeps",
     "carry_cpu" (the carry pass between the rows, _carry_sweeps: its sweeps, and its CPU
     seconds summed over the ranks), "row_values" (the Vhat each row's diagram stopped at:
-    row_values)} on every rank.
+    row_values)} on every rank. reduced_volumes and the w_values (or angular_momenta) are
+    lists of distinct finite numbers: a value given twice is refused (InputError), as sweep
+    and the CLI's lists refuse it.
 
     per_start, search_every, rounds (eigenmode rounds at the first value) and max_it (the
     deflated Newton's iterations) go to diagram.diagram (None: options'). options: a
@@ -240,9 +247,19 @@ def phase(scene, reduced_volumes, w_values=None, angular_momenta=None, comm=MPI.
     only for the candidates at each grid point, in energy order up to the first stable
     (False: every embedded solution at the grid points, the same pick). progress(i, n, v):
     after each round of rows, on every rank alike (a caller's safe point may be a
-    collective), i and v the row this rank computed, None where it had none."""
+    collective), i and v the row this rank computed, None where it had none. Ctrl-C raises
+    Interrupted, holding the rows done (Interrupted above)."""
     if (w_values is None) == (angular_momenta is None):
-        raise ValueError("give w_values or angular_momenta")
+        raise InputError("phase takes w_values or angular_momenta: give one of them")
+    arguments.check(scene=scene, reduced_volumes=reduced_volumes, comm=comm, modes=modes,
+                    lazy=lazy)
+    arguments.optional(w_values=w_values, angular_momenta=angular_momenta,
+                       per_start=per_start, search_every=search_every, rounds=rounds,
+                       max_it=max_it, progress=progress)
+    arguments.options(options, PhaseOptions)
+    why = why_no_stability(scene.c_kappa)
+    if why:
+        raise InputError(f"phase computes the stability of its states and {why}")
     axis = "w" if w_values is not None else "angular_momentum"
     values = [float(v) for v in (w_values if w_values is not None else angular_momenta)]
     vhats = sorted({float(v) for v in reduced_volumes}, reverse=True)
@@ -251,51 +268,66 @@ def phase(scene, reduced_volumes, w_values=None, angular_momenta=None, comm=MPI.
     opts = {k: (v if v is not None else getattr(options, k)) for k, v in
             (("per_start", per_start), ("search_every", search_every), ("rounds", rounds),
              ("max_it", max_it))}
+    head = {"axis": axis, "values": values, "reduced_volumes": vhats, "row_values": stops,
+            "search": opts, "lazy": lazy}
     mine, rows = {}, {}
-    for first in range(0, len(values), comm.size):  # the same number of rounds on every rank
-        i = first + comm.rank
-        if i >= len(values):  # no row here this round; progress runs all the same
+    try:
+        for first in range(0, len(values), comm.size):  # the same number of rounds on every rank
+            i = first + comm.rank
+            if i >= len(values):  # no row here this round; progress runs all the same
+                if progress:
+                    progress(None, len(values), None)
+                continue
+            v = values[i]
+            # J = 0 is w = 0: solved at fixed w (at fixed J = 0 the solver's w is a denormal
+            # and stability's fixed-J border divides by w^2)
+            sc = scene.with_(w=v, angular_momentum=None) if axis == "w" or v == 0 else \
+                scene.with_(angular_momentum=v, w=scene.w or 1.0)
+            t0 = time.process_time()
+            d = diagram.diagram(sc, "reduced_volume", stops, comm=MPI.COMM_SELF, **opts)
+            t1 = time.process_time()
+            groups = [[p for b in d["branches"] for p in b["points"]
+                       if math.isclose(p.reduced_volume, vh, rel_tol=0, abs_tol=1e-9)]
+                      for vh in vhats]
+            lz = Lazy(modes, scene.grading) if lazy else None
+            if lazy:
+                lz.prefetch(groups, axis)
+            states = []
+            for vh, at in zip(vhats, groups):
+                if not lazy:
+                    attach_all(at, modes, scene.grading)
+                states.append(_state(at, axis, v, vh, lz))
+            stability.release(MPI.COMM_SELF)  # this w's solvers and factorisations
+            rows[i] = (sc, groups, states, lz)
+            mine[i] = {axis: v, "rank": comm.rank, "branches": len(d["branches"]),
+                       "diagram_cpu": t1 - t0, "stability_cpu": time.process_time() - t1}
             if progress:
-                progress(None, len(values), None)
-            continue
-        v = values[i]
-        # J = 0 is w = 0: solved at fixed w (at fixed J = 0 the solver's w is a denormal
-        # and stability's fixed-J border divides by w^2)
-        sc = scene.with_(w=v, angular_momentum=None) if axis == "w" or v == 0 else \
-            scene.with_(angular_momentum=v, w=scene.w or 1.0)
+                progress(i, len(values), v)
         t0 = time.process_time()
-        d = diagram.diagram(sc, "reduced_volume", stops, comm=MPI.COMM_SELF, **opts)
-        t1 = time.process_time()
-        groups = [[p for b in d["branches"] for p in b["points"]
-                   if math.isclose(p.reduced_volume, vh, rel_tol=0, abs_tol=1e-9)]
-                  for vh in vhats]
-        lz = Lazy(modes, scene.grading) if lazy else None
-        if lazy:
-            lz.prefetch(groups, axis)
-        states = []
-        for vh, at in zip(vhats, groups):
-            if not lazy:
-                attach_all(at, modes, scene.grading)
-            states.append(_state(at, axis, v, vh, lz))
-        stability.release(MPI.COMM_SELF)  # this w's solvers and factorisations
-        rows[i] = (sc, groups, states, lz)
-        mine[i] = {axis: v, "rank": comm.rank, "branches": len(d["branches"]),
-                   "diagram_cpu": t1 - t0, "stability_cpu": time.process_time() - t1}
-        if progress:
-            progress(i, len(values), v)
-    t0 = time.process_time()
-    sweeps = _carry_sweeps(rows, values, vhats, axis, modes, scene.grading, lazy, comm, options)
-    carry_cpu = comm.allreduce(time.process_time() - t0)
-    for i, (_, _, states, _) in rows.items():
-        mine[i] = ([out for out, _ in states], mine[i])
+        sweeps = _carry_sweeps(rows, values, vhats, axis, modes, scene.grading, lazy, comm, options)
+        carry_cpu = comm.allreduce(time.process_time() - t0)
+    except KeyboardInterrupt:  # the rows done, from every rank (see Interrupted above)
+        table = _gathered(rows, mine, comm)
+        raise Interrupted(_laid_out(head, table, sorted(table), completed=False)) from None
+    table = _gathered(rows, mine, comm)
+    return _laid_out(head, table, range(len(values)), carry_sweeps=sweeps, carry_cpu=carry_cpu)
+
+
+def _gathered(rows, timing, comm):
+    """{i: (the entries of row i, its timing)} for the rows done on every rank (collective;
+    rows and timing as phase keeps them)."""
+    mine = {i: ([out for out, _ in rows[i][2]], timing[i]) for i in rows if i in timing}
     table = {}
     for part in comm.allgather(mine):
         table.update(part)
-    return {"axis": axis, "values": values, "reduced_volumes": vhats,
-            "row_values": stops,
-            "search": opts, "lazy": lazy, "carry_sweeps": sweeps, "carry_cpu": carry_cpu,
-            "timing": [table[i][1] for i in range(len(values))],
-            "points": [row for i in range(len(values)) for row in table[i][0]]}
+    return table
+
+
+def _laid_out(head, table, order, **more):
+    """phase's result: head's keys and more's, then the timing and the points of the rows
+    of table in order."""
+    return dict(head, **more, timing=[table[i][1] for i in order],
+                points=[row for i in order for row in table[i][0]])
 
 
 def _carry_sweeps(rows, values, vhats, axis, modes, grading, lazy, comm, options=DEFAULT_PHASE):
@@ -303,7 +335,7 @@ def _carry_sweeps(rows, values, vhats, axis, modes, grading, lazy, comm, options
     one may miss a state its neighbour has (at w = 1, Vhat = 0.5 the search from 0.95 down
     found no stomatocyte, which the w = 0 row holds and which is stable at w = 1 with the
     least F). So each grid point's state (its pick) is continued at its Vhat to the rows of
-    the neighbouring values, and to those of its own value if it is given twice (_carried);
+    the neighbouring values (_carried; each value is given once, phase refuses a repeat);
     where it arrives as a new embedded solution it joins
     that point's solutions and the point's state is chosen again. Repeated while any state
     changes (at most options.carry_sweeps times, None: one less than the rows), in

@@ -20,7 +20,10 @@ def attach(obj, modes=4, comm=MPI.COMM_WORLD, grading=0.0, n_eigs=4, after_point
     where the area and volume constraints are dependent), get None. after_point() is
     called after each point (the CLI's safe point for an interrupt on several ranks).
     """
+    from . import arguments
     from .drivers import solve
+    arguments.check(obj=obj, modes=modes, comm=comm, grading=grading, n_eigs=n_eigs)
+    arguments.optional(after_point=after_point)
     points = obj.points if hasattr(obj, "points") else [obj]
     solver = st = None
     for p in points:

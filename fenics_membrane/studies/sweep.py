@@ -8,7 +8,7 @@ is how a phase diagram is drawn: run it under mpirun -n P.
 
 from mpi4py import MPI
 
-from . import drivers
+from . import arguments, drivers
 from ..io.results import Result
 from ..core.scene import InputError, Scene
 
@@ -24,8 +24,12 @@ def sweep(scene: Scene, w_values, vhat_values, guess="oblate", start=None, comm=
     point is in that model (a geometric guess is first solved in SC, as drivers.solve does).
     Each w's branch starts at `start`: by default 0.95 in SC, and in BC and ADE the largest
     Vhat of the grid below 1 (a prescribed Delta a0 need not be reachable at 0.95: the
-    oblate there has Delta a = 1.012, the prolate 1.022).
+    oblate there has Delta a = 1.012, the prolate 1.022). w_values and vhat_values are lists
+    of distinct finite numbers (a value given twice is refused, InputError, as in phase).
     """
+    arguments.check(scene=scene, w_values=w_values, vhat_values=vhat_values, guess=guess,
+                    comm=comm, amplitude=amplitude)
+    arguments.optional(start=start, progress=progress)
     if scene.p_ext is not None or scene.angular_momentum is not None:
         raise InputError("sweep works at given w and volumes (no p_ext, angular_momentum)")
     w_values, vhat_values = [float(w) for w in w_values], [float(v) for v in vhat_values]

@@ -16,7 +16,6 @@ BASE = ("psi_relation", "r_relation", "tension", "pressure")
     (dict(), ("bending",)),
     (dict(w=4.0), ("bending", "centrifugal")),
     (dict(c_kappa=0.0, w=1.0), ("centrifugal",)),
-    (dict(c_kappa=0.0), ()),
 ])
 def test_scene_compiles_only_its_terms(params, extra):
     s = ShapeSolver(Scene(reduced_volume=0.8, cells=8, **params), MPI.COMM_SELF)

@@ -34,7 +34,7 @@ COMM = MPI.COMM_SELF
     (dict(c0=0.0), ("bending",)),
     (dict(c0=0.5), ("bending", "spontaneous")),
     (dict(c0=0.5, w=2.0), ("bending", "spontaneous", "centrifugal")),
-    (dict(c0=0.5, c_kappa=0.0), ()),
+    (dict(c0=0.5, c_kappa=0.0, w=1.0), ("centrifugal",)),
 ])
 def test_c0_terms_only_where_c0_is_nonzero(params, extra):
     """No c0 term at c0 = 0 (nor in the energy or the second variation)."""

@@ -184,7 +184,8 @@ def test_cli_branch_points(tmp_path):
     assert abs(e["value"] - 0.51044) < 1e-4 and e["solution"]["converged"] is True
     back = Branch.load(str(out))
     assert len(back.points) == len(d["points"]) and back.extra["branch_points"] == d["branch_points"]
-    p = run("--from", "0.95", "--to", "0.9", "--step", "0.05", "--c-kappa", "0", "--branch-points")
+    p = run("--from", "0.95", "--to", "0.9", "--step", "0.05", "--c-kappa", "0", "--w", "1",
+            "--branch-points")
     assert p.returncode == 2 and p.stderr.count("\n") == 1 and "--branch-points" in p.stderr
     # BC and ADE are taken (their m = 0 operator: tests/algorithms/test_ade_stability_fd.py;
     # their pitchforks: test_bc_and_ade_find_the_sc_pitchfork)

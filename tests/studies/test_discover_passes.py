@@ -205,7 +205,8 @@ def test_cli_diagram_generic_passes_none_on_a_tiny_grid(capsys, tmp_path):
     assert code == 0, err
     d = json.loads(out.read_text())
     assert d["branches"] and all(len(b["points"]) == 2 for b in d["branches"])
-    assert stdout.splitlines()[-1] == f"{len(d['branches'])} branches"
+    n = sum(b["embedded"] for b in d["branches"])
+    assert stdout.splitlines()[-1].startswith(f"{n} branches of embedded shapes")
 
 
 def test_diagram_api_passes_checks():

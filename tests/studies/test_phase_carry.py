@@ -15,15 +15,14 @@ import csv
 import json
 import math
 import os
-import signal
 import subprocess
 import sys
 
 import pytest
-from conftest import ROOT, assert_collective, run_cli
+from conftest import ROOT, assert_collective, communicate_or_kill, run_cli
 from mpi4py import MPI
 
-from fenics_membrane import PhaseOptions, Scene
+from fenics_membrane import InputError, PhaseOptions, Scene
 from fenics_membrane.studies import diagram
 from fenics_membrane.studies import phase as P
 
@@ -140,17 +139,15 @@ def test_full_stability_picks_what_the_lazy_pick_does_with_the_carry(monkeypatch
         assert lazy[key]["solutions"] == full[key]["solutions"]
 
 
-def test_duplicate_values_share_the_carried_state(monkeypatch, reference):
-    """J = 5 given twice, both rows without their oblate: the grid point (5, 0.65) appears
-    twice in the table and must say the same both times. The carry went to the neighbours
-    by position in the list: the first J = 5 row got the oblate from J = 0, the second's
-    only neighbour was the first (a continuation from 5 to 5: a zero step, refused), and it
-    kept the state without the oblate."""
-    ph = run_phase(monkeypatch, drop=(5.0,), values=[0.0, 5.0, 5.0])
-    rows = [p for p in ph["points"] if p["angular_momentum"] == 5.0]
-    assert len(rows) == 2
-    for p in rows:
-        assert _same_state(p, reference[5.0, 0.65]), p
+def test_a_value_given_twice_is_refused_before_any_row(monkeypatch):
+    """J = 5 given twice: refused (each value once, as sweep and the CLI's lists take them),
+    not two rows of one grid value that the carry would have to keep alike."""
+    def no_row(*a, **k):
+        raise AssertionError("a row was computed")
+    monkeypatch.setattr(diagram, "diagram", no_row)
+    with pytest.raises(InputError, match="angular_momenta gives 5.0 twice"):
+        P.phase(Scene(cells=16, degree=4), VHATS, angular_momenta=[0.0, 5.0, 5.0],
+                comm=MPI.COMM_SELF, modes=1)
 
 
 def test_unsorted_values_give_the_table_of_the_sorted(monkeypatch, reference):
@@ -206,12 +203,7 @@ def test_the_phase_command_on_two_ranks_with_one_row(tmp_path):
                           "--modes", "1", "--quiet", "--json", str(out)], cwd=ROOT, env=env,
                          stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
                          start_new_session=True)
-    try:
-        _, err = p.communicate(timeout=40)
-    except subprocess.TimeoutExpired:
-        os.killpg(p.pid, signal.SIGKILL)  # mpirun and its ranks (this test's own group)
-        p.communicate()
-        pytest.fail("phase on 2 ranks with one row hangs")
+    _, err = communicate_or_kill(p, 40, "phase on 2 ranks with one row")
     assert p.returncode == 0, err[-2000:]
     assert json.loads(out.read_text())["points"][0]["carried"] == 0
 

@@ -60,3 +60,28 @@ def test_a_diagram_from_the_sphere_holds_it_once():
     others = [b for b in d["branches"] if b["class"] != "sphere"]
     assert {b["class"] for b in others} >= {"oblate", "prolate"}
     assert all(p.reduced_volume == pytest.approx(0.9) for b in others for p in b["points"])
+
+
+@pytest.mark.mpi
+def test_a_diagram_from_the_sphere_on_two_ranks_equals_serial():
+    """The same branches from Vhat = 1 on 2 ranks as on one, whether the small problem is
+    solved on rank 0 alone (below the crossover) or on the shared mesh."""
+    from mpi4py import MPI
+    from petsc4py import PETSc
+
+    from conftest import assert_collective
+    from fenics_membrane.studies.diagram import diagram
+
+    def classes(comm):
+        d = diagram(Scene(cells=16, degree=4), "reduced_volume", [1.0, 0.9], comm=comm)
+        return sorted((b["class"], round(b["points"][-1].p0, 6)) for b in d["branches"])
+
+    serial = classes(MPI.COMM_SELF)
+    opts = PETSc.Options()
+    for below in (100000, 0):  # rank 0 alone, the shared mesh
+        opts["membrane_serial_below"] = below
+        try:
+            both = classes(MPI.COMM_WORLD)
+        finally:
+            opts["membrane_serial_below"] = 0
+        assert_collective(both == serial, msg=f"{both} != {serial}")

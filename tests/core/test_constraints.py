@@ -90,3 +90,13 @@ def test_stability_at_the_smallest_area():
     assert res.converged
     spectra.attach(res, modes=1, comm=COMM)
     assert res.stability is not None
+
+
+@pytest.mark.mpi
+def test_stability_at_the_smallest_area_on_two_ranks(capsys):
+    from conftest import assert_collective, run_cli_on_ranks, shared_folder
+    with shared_folder() as d:
+        codes, errors, err = run_cli_on_ranks(capsys, [
+            "solve", "--reduced-volume", "0.9", "--area", "1e-30", "--cells", "16",
+            "--degree", "4", "--stability", "--json", f"{d}/ar.json"])
+        assert_collective(codes == [0, 0] and errors == 0, msg=f"{codes} {err}")

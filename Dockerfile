@@ -10,6 +10,7 @@ FROM debian:${DEBIAN}
 RUN apt-get update \
  && DEBIAN_FRONTEND=noninteractive apt-get install -y --no-install-recommends \
         python3-dolfinx python3-slepc4py python3-matplotlib python3-scipy python3-pytest python3-pytest-xdist \
+        python3-meshio evolver-nox \
         python3-pip python3-setuptools python3-venv openmpi-bin gcc libc6-dev \
  && rm -rf /var/lib/apt/lists/*
 

@@ -115,6 +115,8 @@ def _outputs(args):
     if args.command in ("plot", "export"):
         stem = _stem(args)
         branch = api_kind(args) == "branch"
+        if args.command == "export" and args.format:  # the closed surface alone
+            return [f"{stem}.{args.format}"]
         if args.command == "export":  # every file, so that none is written if one cannot be
             from ..core import compat
             ext = ("h5", "xdmf") + (("bp",) if compat.has_vtx() else ())

@@ -284,14 +284,20 @@ def parser():
     f.add_argument("--out", metavar="STEM", help="file name stem (default: the JSON's)")
     f.add_argument("--x", choices=["reduced-volume", "w"], default=None,
                    help="the branch diagram's abscissa (default: the branch parameter)")
-    e = sub.add_parser("export", help="ParaView files (XDMF, and VTX where available) and CSV",
+    e = sub.add_parser("export", help="ParaView files (XDMF, and VTX where available) and CSV, "
+                       "or the closed surface as STL, PLY or Surface Evolver (--format)",
                        epilog=EPILOG)
     e.add_argument("file", help="a solve or branch JSON")
     e.add_argument("--out", metavar="STEM", help="file name stem (default: the JSON's)")
     e.add_argument("--point", type=int, default=-1,
                    help="which branch point to write in 3D (default: the last converged)")
     e.add_argument("--n-theta", type=int, default=64,
-                   help=f"angles of the surface mesh, 3 to {LIMITS['n_theta']} (default 64)")
+                   help=f"angles of the surface mesh, 3 to {LIMITS['n_theta']} (default 64; "
+                        f"--format fe: 3 to 98)")
+    e.add_argument("--format", choices=["stl", "ply", "fe"], default=None,
+                   help="the closed triangulated surface alone, as STEM.stl, STEM.ply or a "
+                        "Surface Evolver datafile STEM.fe (default: the ParaView files and, "
+                        "of a branch, the CSV)")
     c = sub.add_parser("warm", help="compile the forms of every model and term set into "
                        "the form cache, so that later runs start warm", epilog=EPILOG)
     c.add_argument("--degrees", default="2,4", metavar="K,...",

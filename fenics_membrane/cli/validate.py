@@ -83,6 +83,8 @@ def _validate(args, comm):
     nt = getattr(args, "n_theta", None)
     if nt is not None and not 3 <= nt <= LIMITS["n_theta"]:
         raise InputError(f"--n-theta must lie in [3, {LIMITS['n_theta']}], got {nt}")
+    if args.command == "export":
+        _surface_format(args)
     if args.command in ("plot", "export"):
         _loaded(args)  # the file read and checked, once, after the flags, before any work
     if args.command == "export" and args.point != -1 and api_kind(args) == "solve":
@@ -91,6 +93,17 @@ def _validate(args, comm):
         raise InputError(f"--x is for a branch diagram; {args.file} holds one solve")
     if args.command not in ("plot", "export"):  # the commands that compile forms
         _cache(comm)
+
+
+def _surface_format(args):
+    """export --format (the parser's choices): stl and ply need meshio, fe takes at most
+    EVOLVER_MAX_THETA angles."""
+    from ..io import surfaces
+    if args.format == "fe" and args.n_theta > surfaces.EVOLVER_MAX_THETA:
+        raise InputError(f"--format fe takes --n-theta up to {surfaces.EVOLVER_MAX_THETA} (Surface "
+                         f"Evolver's limit of neighbours at the poles), got {args.n_theta}")
+    if args.format in ("stl", "ply"):
+        surfaces.require_meshio()
 
 
 def _cache(comm):

@@ -3,6 +3,7 @@
     results      Result, Branch and every JSON/CSV reader and writer (schema-versioned)
     output       writes that are never half-done, and output errors every rank sees
     paraview     XDMF/VTX of the surface of revolution and of the profile
+    surfaces     the closed surface of revolution as STL, PLY and a Surface Evolver datafile
     plotting     matplotlib figures in the paper's style
 """
 

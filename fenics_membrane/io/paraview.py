@@ -8,14 +8,13 @@ written as XDMF (every dolfinx) and, where dolfinx has ADIOS2, as VTX (.bp).
 They are built on rank 0 from a Result, so a saved JSON can be turned into files later.
 """
 
-import math
-
 import numpy as np
 from dolfinx import fem, io, mesh
 from mpi4py import MPI
 
 from ..core import compat
 from .output import on_root, staged
+from .surfaces import closed_surface
 
 
 def _curvatures(prof):
@@ -29,33 +28,11 @@ def _curvatures(prof):
 
 def surface_mesh(result, n_theta=64):
     """Vertices (n, 3), triangles (m, 3) and vertex fields of the surface of revolution."""
-    prof = result.profile
-    r, z = np.asarray(prof["r"]), np.asarray(prof["z"])
-    kappa, K = _curvatures(prof)
-    n = len(r)
-    th = np.linspace(0, 2 * math.pi, n_theta, endpoint=False)
-    # rings 1 .. n-2 have n_theta vertices; each pole is one vertex
-    ring = np.arange(1, n - 1)
-    x = [[0.0, 0.0, z[0]]]
-    for i in ring:
-        x += [[r[i] * math.cos(t), r[i] * math.sin(t), z[i]] for t in th]
-    x.append([0.0, 0.0, z[-1]])
-    x = np.array(x)
-    idx = lambda i, j: 1 + (i - 1) * n_theta + (j % n_theta)  # noqa: E731
-    last = len(x) - 1
-    cells = []
-    # counter-clockwise seen from outside, so that the normals point out
-    for j in range(n_theta):
-        cells.append([0, idx(1, j + 1), idx(1, j)])
-        cells.append([last, idx(n - 2, j), idx(n - 2, j + 1)])
-    for i in ring[:-1]:
-        for j in range(n_theta):
-            a, b, c, d = idx(i, j), idx(i, j + 1), idx(i + 1, j), idx(i + 1, j + 1)
-            cells += [[a, b, c], [b, d, c]]
-    node = np.concatenate([[0], np.repeat(ring, n_theta), [n - 1]])
+    kappa, K = _curvatures(result.profile)
+    x, cells, node = closed_surface(result, n_theta)  # counter-clockwise seen from outside
     fields = {"kappa": kappa[node], "K": K[node],
               "velocity": result.w * np.column_stack([-x[:, 1], x[:, 0], np.zeros(len(x))])}
-    return x, np.array(cells, dtype=np.int64), fields
+    return x, cells, fields
 
 
 def _functions(msh, x, fields, comm):

@@ -40,3 +40,13 @@ def test_diagram_stability_without_modes_takes_four(capsys, tmp_path):
     points = [p for b in json.loads(out.read_text())["branches"] for p in b["points"]]
     stable = [p for p in points if p["stability"]]
     assert stable and all(p["stability"]["modes"] == [0, 1, 2, 3, 4] for p in stable)
+
+
+@pytest.mark.mpi
+def test_diagram_stability_without_modes_on_two_ranks(capsys):
+    from conftest import assert_collective, run_cli_on_ranks, shared_folder
+    with shared_folder() as d:
+        codes, errors, err = run_cli_on_ranks(capsys, [
+            "diagram", "--from", "0.8", "--to", "0.77", "--step", "0.03", "--stability",
+            "--cells", "8", "--degree", "4", "--json", f"{d}/d.json"])
+        assert_collective(codes == [0, 0] and errors == 0, msg=f"{codes} {err}")

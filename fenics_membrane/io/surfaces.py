@@ -103,13 +103,14 @@ def evolver_text(result, n_theta=64):
     model = getattr(res, "model", "SC")
     head = [
         "// fenics-membrane: the surface of revolution of an axisymmetric membrane",
-        f"// scene: model {model}, Vhat = {res.reduced_volume!r}, w = {res.w!r}, rho = {res.rho!r}, "
-        f"c_kappa = {res.c_kappa!r}, c0 = {res.c0!r}",
-        f"// area A = {res.area!r}, volume V = {res.volume!r} (fixed here), converged: {res.converged}",
-        f"// multipliers: p0 = {res.p0!r}, p_ext = {res.p_ext!r}",
-        f"// energies: bending H = c_kappa/2 int kappa^2 dA = {res.bending_energy!r}, "
-        f"moment of inertia I = rho int r^2 dA = {res.moment_of_inertia!r}, "
-        f"effective F = H - (w^2/2) I = {F!r}",
+        f"// scene: model {model}, Vhat = {_number(res.reduced_volume)}, w = {_number(res.w)}, "
+        f"rho = {_number(res.rho)}, c_kappa = {_number(res.c_kappa)}, c0 = {_number(res.c0)}",
+        f"// area A = {_number(res.area)}, volume V = {_number(res.volume)} (fixed here), "
+        f"converged: {res.converged}",
+        f"// multipliers: p0 = {_number(res.p0)}, p_ext = {_number(res.p_ext)}",
+        f"// energies: bending H = c_kappa/2 int kappa^2 dA = {_number(res.bending_energy)}, "
+        f"moment of inertia I = rho int r^2 dA = {_number(res.moment_of_inertia)}, "
+        f"effective F = H - (w^2/2) I = {_number(F)}",
         f"// mesh: {len(res.profile['r'])} profile nodes times {n_theta} angles, one vertex "
         f"per pole: {len(x)} vertices, {len(edges)} edges, {len(cells)} facets",
         "// kappa is the sum of the principal curvatures (2/R on a sphere); Evolver's mean",
@@ -123,7 +124,7 @@ def evolver_text(result, n_theta=64):
                     f"({'fixed' if model == 'BC' else 'penalty alpha'}); the bending energy here "
                     f"is c_kappa/2 int (kappa - c0)^2 dA alone")
     if "angular_momentum" in res.fixed:
-        head.append(f"// the solve fixed J = {res.angular_momentum!r}; this file fixes w "
+        head.append(f"// the solve fixed J = {_number(res.angular_momentum)}; this file fixes w "
                     f"(the rotation's energy at the solution's w)")
     body = [""] + ([f"parameter h_zero = {_number(res.c0 / 2)}"] if res.c0 else [])
     body += [f"quantity bending energy modulus {_number(2 * res.c_kappa)} "

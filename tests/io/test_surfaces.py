@@ -97,7 +97,7 @@ def test_evolver_loads_the_shape_with_our_area_volume_and_energy(tmp_path, oblat
     path = str(tmp_path / "s.fe")
     surfaces.write_evolver(oblate, path, 64, COMM)
     text = open(path).read()
-    assert f"volume {oblate.volume!r}" in text and "p0 = " in text and "Vhat = " in text
+    assert f"volume {float(oblate.volume)!r}" in text and "p0 = " in text and "Vhat = " in text
     (area, volume, energy), relaxed = evolver(path, steps=5)
     assert relative(area, oblate.area) < 2e-3
     assert relative(volume, oblate.volume) < 3e-3

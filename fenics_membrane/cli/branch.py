@@ -82,7 +82,7 @@ def run(args, comm, scene, guess):
             what = "in the search for branch points"
         br = _with_branch_points(args, br, scene, comm, quiet)
         what = "after the last point"
-        _notes(br.points, comm)
+        _notes(br.points, comm, quiet=args.quiet)
         _stop_here(comm)  # a signal that came after the last safe point
     except KeyboardInterrupt:  # the points are converged: save them, as above
         if what == "in the stability analysis":

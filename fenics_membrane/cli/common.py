@@ -63,13 +63,14 @@ def _not_computed(points):
         p.notes.append("stability: not computed (interrupted)")
 
 
-def _notes(results, comm, limit=12):
-    """Diagnoses (closing necks, self-intersection, Vhat = 1) go to stderr, one line each.
+def _notes(results, comm, limit=12, quiet=False):
+    """Diagnoses (closing necks, self-intersection, Vhat = 1) go to stderr, one line each
+    (none with --quiet, which prints nothing but errors; they are in the JSON).
 
     Notes that differ only in their numbers are printed once, with how many points
     share them; at most `limit` lines, then a count of the rest (all are in the JSON).
     """
-    if comm.rank != 0:
+    if comm.rank != 0 or quiet:
         return
     groups = {}
     for res in results:

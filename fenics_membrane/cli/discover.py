@@ -50,7 +50,7 @@ def run(args, comm, scene):
                  f"the equations, not membranes)" if other else "")
               + (f"; {len(failed)} found did not converge on an adapted mesh (not counted; "
                  f"the JSON's not_converged)" if failed else ""))
-    _notes(found + failed, comm)
+    _notes(found + failed, comm, quiet=args.quiet)
     _save_found(found, args, comm, bool(embedded), embedded=len(embedded),
                 **({"not_converged": [r.as_dict() for r in failed]} if failed else {}))
     return 0 if embedded else 1

@@ -18,6 +18,6 @@ def run(args, comm, scene, guess):
     if not quiet:
         print(res.summary())
     _with_stability(args, res, comm, quiet)
-    _notes([res], comm)
+    _notes([res], comm, quiet=args.quiet)
     _save(results.save_json, res, args.json, res.converged, comm)
     return 0 if res.converged else 1

@@ -95,3 +95,14 @@ def test_check_warns_as_the_cheap_estimate_does(capsys, cells, degree):
     assert code == 0 and out.startswith("converged")
     warned = [e for e in err if "estimated error" in e and f"from {2 * cells} cells" in e]
     assert len(warned) == (est / abs(p0) > 1e-6), (est / p0, err)
+
+
+@pytest.mark.parametrize("args", [
+    ["solve", "--reduced-volume", 0.9, "--cells", 4, "--degree", 4],  # the estimate's notes
+    ["discover", "--reduced-volume", 0.85, "--w", 4, "--cells", 16, "--passes", "none",
+     "--max-solutions", 3],  # where each solution was found
+    ["branch", "--from", 0.9, "--to", 0.86, "--step", 0.04, "--cells", 4, "--degree", 4],
+])
+def test_quiet_prints_nothing_on_success_notes_included(capsys, args):
+    code, out, err = main(capsys, *args, "--quiet")
+    assert code == 0 and out == "" and err == []

@@ -36,7 +36,7 @@ MODES = {"keller": {"membrane_bordering": "keller"},
          "former": {"membrane_bordering": "full", "mat_mumps_icntl_7": 0,
                     "membrane_dense_border": 1},
          # on several ranks, distributed at every size (no serial solve below the
-         # crossover, fenics_membrane.core.solver.SERIAL_BELOW)
+         # crossover, fenics_membrane.core.ranks.SERIAL_BELOW)
          "distributed": {"membrane_bordering": "keller", "membrane_serial_below": 0}}
 
 

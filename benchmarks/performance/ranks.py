@@ -15,7 +15,7 @@ the CLI does, so the host's state is the same for the three of a repeat:
                (-membrane_serial_below 1000000000);
   distributed  the mesh shared by the two ranks (-membrane_serial_below 0);
 
-and the default picks one of the last two by the size (fenics_membrane.core.solver.SERIAL_BELOW).
+and the default picks one of the last two by the size (fenics_membrane.core.ranks.SERIAL_BELOW).
 Prints the median wall time of each (the solve; the set-up, a new solver and its guess,
 apart), the median over the repeats of each repeat's ratio to one rank, and how often
 two ranks were not slower.
@@ -34,7 +34,8 @@ from petsc4py import PETSc  # noqa: E402
 
 from fenics_membrane import Scene, ShapeSolver  # noqa: E402
 from fenics_membrane.studies.drivers import initial_guess  # noqa: E402
-from fenics_membrane.core.solver import IDLE_SECONDS, SERIAL_BELOW, unknowns  # noqa: E402
+from fenics_membrane.core.ranks import IDLE_SECONDS, SERIAL_BELOW  # noqa: E402
+from fenics_membrane.core.solver import unknowns  # noqa: E402
 
 MODES = ("one rank", "serial", "distributed")
 CROSSOVER = {"serial": 10**9, "distributed": 0}

@@ -140,11 +140,6 @@ def _run(args, comm):
     return _command(args.command).run(args, comm, *inputs)
 
 
-def _post(args, comm):
-    """plot and export: figures and files from a saved solve or branch."""
-    return _command(args.command).run(args, comm)
-
-
 def _command(name):
     """The module of a command (fenics_membrane/cli/NAME.py)."""
     return importlib.import_module(f"{__name__}.{name}")

@@ -52,7 +52,6 @@ from petsc4py import PETSc
 from .. import forms
 
 from . import bordering, compat, newton, ranks
-from .ranks import SERIAL_BELOW  # noqa: F401  (the size policy, named here too)
 from .scene import PARAMETERS, Scene
 
 PSI, KAPPA, R = 0, 1, 2

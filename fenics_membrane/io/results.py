@@ -92,7 +92,7 @@ class Result(_JSONFile):
     alpha: "float | None" = None  # null stays None
     # the shape's class (fenics_membrane/geometry/classify.py), serialised as "class"
     klass: str = None
-    # a small problem on several ranks (solver.SERIAL_BELOW): solved on rank 0 alone and
+    # a small problem on several ranks (core.ranks.SERIAL_BELOW): solved on rank 0 alone and
     # shared with the others; ranks counts them all
     serial: bool = False
     # keys of a loaded file that this version does not know, written back as they were

@@ -177,8 +177,7 @@ def diagram(scene, parameter, values, starts=None, comm=MPI.COMM_WORLD, per_star
             alive = [b for b in branches if b["alive"]]
             if sphere_at(value):  # the branches that reach Vhat = 1 end at the sphere
                 for b in alive:
-                    if b["alive"]:
-                        b["alive"], b["ended"] = False, f"reached the sphere at {name} = {value:.6g}"
+                    b["alive"], b["ended"] = False, f"reached the sphere at {name} = {value:.6g}"
                 done(value)
                 continue
             previous = [(f"branch {i}", b["state"]) for i, b in enumerate(branches) if b["alive"]]

@@ -114,10 +114,15 @@ def _comm_for(scene, comm):
     return comm if scene.cells >= comm.size else MPI.COMM_SELF
 
 
+def _size(scene, res):
+    """The scale of res's p0 and p_ext (p_ext times R) that their errors are relative to."""
+    return max(abs(res.p0), abs(res.p_ext) * scene.radius, scene.c_kappa / scene.radius**2,
+               1e-300)
+
+
 def _relative(scene, a, b):
-    """The difference of p0 and p_ext of two results, relative as _warn_above measures it."""
-    size = max(abs(a.p0), abs(a.p_ext) * scene.radius, scene.c_kappa / scene.radius**2, 1e-300)
-    return max(abs(a.p0 - b.p0), abs(a.p_ext - b.p_ext) * scene.radius) / size
+    """The difference of p0 and p_ext of two results, relative to a's size (_size)."""
+    return max(abs(a.p0 - b.p0), abs(a.p_ext - b.p_ext) * scene.radius) / _size(scene, a)
 
 
 def _asymptotic(scene, res, coarse, amplitude, comm):
@@ -139,9 +144,8 @@ def _asymptotic(scene, res, coarse, amplitude, comm):
 
 def _warn_above(scene, res, what, more):
     """A note when res.error_estimate of p0 or p_ext exceeds ESTIMATE_TOL relative."""
-    size = max(abs(res.p0), abs(res.p_ext) * scene.radius, scene.c_kappa / scene.radius**2,
-               1e-300)
-    worst = max(res.error_estimate["p0"], res.error_estimate["p_ext"] * scene.radius) / size
+    worst = max(res.error_estimate["p0"], res.error_estimate["p_ext"] * scene.radius) / \
+        _size(scene, res)
     if not worst <= ESTIMATE_TOL:
         res.notes.append(f"the estimated error of p0, p_ext is {worst:.1e} relative (from "
                          f"{what}), above {ESTIMATE_TOL:g}: take more --cells or a "

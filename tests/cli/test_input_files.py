@@ -39,7 +39,7 @@ def test_a_file_whose_profile_is_broken_is_bad_input(capsys, tmp_path, good_json
                                                      command):
     """A converged solve whose profile is missing or short of r, z, psi or kappa (a
     hand-edited file): plot and export ended in "internal error: KeyError: 'r'", exit 1
-    (the status of a result that did not converge). Guarded here: cli/__init__.py's _post checks the profiles
+    (the status of a result that did not converge). Guarded here: cli/validate.py checks the profiles
     it draws."""
     src = tmp_path / "in.json"
     src.write_text(json.dumps(_edited(good_json, **change)))

@@ -17,7 +17,8 @@ from mpi4py import MPI
 from petsc4py import PETSc
 
 from fenics_membrane import Scene, ShapeSolver, branch, solve
-from fenics_membrane.core.solver import SERIAL_BELOW, unknowns
+from fenics_membrane.core.ranks import SERIAL_BELOW
+from fenics_membrane.core.solver import unknowns
 
 
 OPTION = "membrane_serial_below"
